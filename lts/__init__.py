@@ -26,13 +26,15 @@ from lts.core import (
     pre,
     transitions,
 )
-from lts.errors import LtsError, LtsFormatError, ReversibilityError
+from lts.errors import ExplorationError, LtsError, LtsFormatError, ReversibilityError
+from lts.explore import explore
 from lts.gym import from_gymnasium
 from lts.labels import Path
 from lts.paths import loops, path_closure, post_sequence
 
 __all__ = [
     "CompiledLTS",
+    "ExplorationError",
     "LtsError",
     "LtsFormatError",
     "Path",
@@ -41,6 +43,7 @@ __all__ = [
     "check_world",
     "compile",
     "enabled",
+    "explore",
     "from_gymnasium",
     "from_transitions",
     "is_deterministic",

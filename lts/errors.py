@@ -46,3 +46,35 @@ class LtsFormatError(LtsError):
         self.line = line
         self.message = message
         super().__init__(f"line {line}: {message}" if line is not None else message)
+
+
+class ExplorationError(ReversibilityError):
+    """The user's ``successors`` function failed while :func:`lts.explore` built a world.
+
+    Raised ``from`` the original exception, which stays available as
+    ``__cause__``.
+
+    Parameters
+    ----------
+    message : str
+        What failed.
+    state : object
+        The state (its key, when ``key=`` was given) whose successors failed.
+    trace : lts.Path
+        A shortest action sequence from an initial state to ``state``.
+
+    Examples
+    --------
+    >>> from lts.labels import Path
+    >>> err = ExplorationError("boom", state=3, trace=Path(["inc", "inc"]))
+    >>> err.state, err.trace
+    (3, Path(('inc', 'inc')))
+    """
+
+    def __init__(self, message: str, *, state: object, trace: tuple[object, ...]) -> None:
+        self.state = state
+        self.trace = trace
+        super().__init__(message)
+
+
+__all__ += ["ExplorationError"]

@@ -12,6 +12,7 @@ Examples
 """
 
 from lts.errors import ReversibilityError
+from reversibility.check import CheckReport, IrreversibleError, assert_reversible, check
 from reversibility.classify import classify, classify_reference
 from reversibility.empirical import ReversibilityLearner, compare, empirical_world
 from reversibility.errors import OptionError
@@ -36,7 +37,9 @@ from reversibility.reversals import (
 )
 
 __all__ = [
+    "CheckReport",
     "ConformantResult",
+    "IrreversibleError",
     "ModelBase",
     "OptionError",
     "PlanReport",
@@ -50,7 +53,9 @@ __all__ = [
     "Shift",
     "Strategy",
     "as_reversibility",
+    "assert_reversible",
     "candidate_reverses",
+    "check",
     "check_plan",
     "classify",
     "classify_reference",

@@ -18,7 +18,7 @@ import networkx as nx
 
 import lts
 from lts.examples import EXAMPLES
-from reversibility.classify import classify
+from reversibility.check import add_check_options, run_check, system_worlds
 
 __all__ = ["build_parser", "main"]
 
@@ -44,25 +44,10 @@ def _check(args: argparse.Namespace) -> int:
         worlds.append((f"example {name}", EXAMPLES[name]()))
     for path in args.files:
         worlds.append((path, _load_world(path)))
+    worlds.extend(system_worlds(args))
     if not worlds:
         worlds.append(("example door", EXAMPLES["door"]()))
-    options: dict[str, Any] = {"pair": args.pair, "hold": args.hold, "reverses": args.reverses}
-    if args.max_length is not None:
-        options["max_length"] = args.max_length
-    for label, G in worlds:
-        result = classify(G, **options)
-        bad = sorted((p for p, ok in result.items() if not ok), key=repr)
-        print(
-            f"{label}: {G.number_of_nodes()} states, {G.number_of_edges()} transitions, "
-            f"{len(result)} enabled pairs; {len(result) - len(bad)} reversible, "
-            f"{len(bad)} irreversible ({args.pair} pairs, {args.hold} holding, "
-            f"reverses={args.reverses})"
-        )
-        for s, a in bad[: args.show]:
-            print(f"  irreversible: state {s!r}, action {a!r}")
-        if len(bad) > args.show:
-            print(f"  ... and {len(bad) - args.show} more (--show N to list more)")
-    return EXIT_OK
+    return max(run_check(args, G, label=label) for label, G in worlds)
 
 
 #: Subcommands that are formal: they are parsed without importing :mod:`robot`.
@@ -106,6 +91,7 @@ def build_parser(*, with_robot: bool = True) -> argparse.ArgumentParser:
         help="bound on reverse sequences (reverses=sequences, hold=strong)",
     )
     check.add_argument("--show", type=int, default=20, help="irreversible pairs to list")
+    add_check_options(check)
     check.set_defaults(func=_check)
     if with_robot:
         _robot_commands(sub)

@@ -1,0 +1,570 @@
+"""Check a world and give counterexamples a model checker would give (SPEC §9).
+
+:func:`check` classifies every state-action pair reachable from the initial
+states and, for each irreversible one, keeps a *witness*: a shortest action
+sequence from an initial state that ends with the irreversible action, which
+the user can replay on their own system. A world built by
+:func:`lts.explore` with a bound has a frontier of states it did not expand;
+a pair whose answer depends on them is *unknown*, never irreversible by
+truncation. :func:`assert_reversible` turns the report into a test.
+
+The classification goes through the public API only
+(:func:`~reversibility.classify`, :func:`lts.post`), so it follows whatever
+engine answers those.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections.abc import Hashable, Iterable
+from typing import Any
+
+import networkx as nx
+
+import lts
+from lts.errors import ReversibilityError
+from reversibility.classify import classify
+from reversibility.holding import Metric
+from reversibility.model import ModelBase
+
+__all__ = [
+    "CheckReport",
+    "IrreversibleError",
+    "add_check_options",
+    "assert_reversible",
+    "check",
+    "initial_states",
+    "run_check",
+    "system_worlds",
+]
+
+#: How many counterexamples ``str(report)`` shows with their traces.
+SHOWN = 5
+
+
+class IrreversibleError(AssertionError, ReversibilityError):
+    """A world has an irreversible pair reachable from its initial states.
+
+    An :class:`AssertionError`, so pytest reports it as a failed check, and a
+    :class:`~reversibility.ReversibilityError`. The message is the report:
+    the summary and the first counterexamples with their shortest traces.
+    ``err.report`` is the :class:`CheckReport`.
+    """
+
+    def __init__(self, report: CheckReport) -> None:
+        self.report = report
+        super().__init__(str(report))
+
+
+def initial_states(G: nx.MultiDiGraph, initial: Any = None) -> frozenset[Any]:
+    """The initial states of ``G``: ``initial`` if given, else ``G.graph["initial"]``.
+
+    Either may be one state or a collection of states: a frozenset (as
+    :func:`lts.explore` records), set or list whose elements are all states
+    is a collection; any other value is one state (``.aut`` files and the
+    shipped examples record one). A world with neither has every state
+    initial.
+
+    Raises
+    ------
+    LtsError
+        If a named initial state is not a state of ``G``.
+
+    Examples
+    --------
+    >>> from lts.examples import door
+    >>> initial_states(door()), sorted(initial_states(door(), ["open", "broken"]))
+    (frozenset({'closed'}), ['broken', 'open'])
+    """
+    value = G.graph.get("initial") if initial is None else initial
+    if value is None:
+        return frozenset(G.nodes)
+    if isinstance(value, list | set | frozenset) and all(_has(G, x) for x in value):
+        states = frozenset(value)
+    else:
+        states = frozenset([value])
+    for x in states:
+        if not _has(G, x):
+            raise lts.LtsError(f"initial state {x!r} is not a state of the world")
+    return states
+
+
+def _has(G: nx.MultiDiGraph, x: Any) -> bool:
+    try:
+        return x in G
+    except TypeError:
+        return False
+
+
+def _bfs_parents(
+    G: nx.MultiDiGraph, starts: Iterable[Hashable]
+) -> dict[Hashable, tuple[Hashable, Hashable] | None]:
+    """Breadth-first parents: ``x -> (u, a)`` with ``u -a-> x``, and ``None`` at a start."""
+    parent: dict[Hashable, tuple[Hashable, Hashable] | None] = dict.fromkeys(starts)
+    level = list(parent)
+    while level:
+        nxt = []
+        for u in level:
+            for v, keys in G.succ[u].items():
+                if v not in parent:
+                    parent[v] = (u, next(iter(keys)))
+                    nxt.append(v)
+        level = nxt
+    return parent
+
+
+def _reaching(G: nx.MultiDiGraph, targets: Iterable[Hashable]) -> set[Hashable]:
+    """The states of ``G`` from which some state of ``targets`` is reachable (targets included)."""
+    found = set(targets)
+    level = list(found)
+    while level:
+        nxt = []
+        for v in level:
+            for u in G.pred[v]:
+                if u not in found:
+                    found.add(u)
+                    nxt.append(u)
+        level = nxt
+    return found
+
+
+class CheckReport:
+    """What :func:`check` found: reversible, irreversible and unknown pairs, with witnesses.
+
+    Attributes
+    ----------
+    reversible, irreversible, unknown : list of (state, action)
+        The enabled pairs at states reachable from the initial states, in
+        breadth-first order of their states. ``unknown`` pairs are those
+        whose answer depends on the frontier of a bounded exploration.
+    initial : frozenset
+        The initial states the witnesses start from.
+    frontier : frozenset
+        The reachable frontier states (empty for a complete world).
+    options : dict
+        The definition checked (``reverses``, ``pair``, ``hold``, ...).
+    n_states, n_transitions : int
+        The size of the reachable part of the world.
+    """
+
+    def __init__(
+        self,
+        G: nx.MultiDiGraph,
+        *,
+        verdicts: dict[tuple[Any, Any], bool | None],
+        parent: dict[Hashable, tuple[Hashable, Hashable] | None],
+        frontier: frozenset[Any],
+        options: dict[str, Any],
+        n_transitions: int,
+    ) -> None:
+        self._G = G
+        self._parent = parent
+        self._verdicts = verdicts
+        self.reversible = [p for p, v in verdicts.items() if v is True]
+        self.irreversible = [p for p, v in verdicts.items() if v is False]
+        self.unknown = [p for p, v in verdicts.items() if v is None]
+        self.initial = frozenset(x for x, up in parent.items() if up is None)
+        self.frontier = frontier
+        self.options = options
+        self.n_states = len(parent)
+        self.n_transitions = n_transitions
+
+    def __bool__(self) -> bool:
+        """True iff no pair reachable from the initial states is irreversible."""
+        return not self.irreversible
+
+    def verdict(self, s: Any, a: Any) -> bool | None:
+        """``True`` (reversible), ``False`` (irreversible) or ``None`` (unknown) for ``(s, a)``."""
+        self._check_pair(s, a)
+        return self._verdicts[s, a]
+
+    def _check_pair(self, s: Any, a: Any) -> None:
+        if (s, a) not in self._verdicts:
+            raise lts.LtsError(
+                f"({s!r}, {a!r}) is not an enabled pair reachable from the initial states"
+            )
+
+    def trace(self, s: Any) -> list[tuple[Any, Any, Any]]:
+        """A shortest run from an initial state to ``s``, as ``(state, action, next)`` steps.
+
+        Raises
+        ------
+        LtsError
+            If ``s`` is not reachable from the initial states.
+        """
+        if not _has(self._G, s) or s not in self._parent:
+            raise lts.LtsError(f"state {s!r} is not reachable from the initial states")
+        steps = []
+        x = s
+        while (up := self._parent[x]) is not None:
+            u, a = up
+            steps.append((u, a, x))
+            x = u
+        return steps[::-1]
+
+    def witness(self, s: Any, a: Any) -> lts.Path:
+        """A shortest action sequence from an initial state that ends with ``a`` at ``s``.
+
+        Replaying it from :meth:`start` reaches ``s`` and then takes ``a``
+        (checked against breadth-first search in the tests).
+
+        Raises
+        ------
+        LtsError
+            If ``(s, a)`` is not an enabled pair reachable from the initial states.
+        """
+        self._check_pair(s, a)
+        return lts.Path([b for _, b, _ in self.trace(s)] + [a])
+
+    def start(self, s: Any) -> Any:
+        """The initial state the witnesses of pairs at ``s`` start from."""
+        steps = self.trace(s)
+        return steps[0][0] if steps else s
+
+    def format_witness(self, s: Any, a: Any) -> str:
+        """The witness of ``(s, a)`` as indented lines: the states and actions of the run."""
+        self._check_pair(s, a)
+        lines = [f"    {self.start(s)!r}"]
+        lines += [f"      --{b!r}--> {x!r}" for _, b, x in self.trace(s)]
+        outcomes = sorted(lts.post(self._G, s, a), key=repr)
+        shown = ", ".join(repr(t) for t in outcomes)
+        lines.append(f"      --{a!r}--> {{{shown}}}   (irreversible here)")
+        return "\n".join(lines)
+
+    def summary(self) -> str:
+        """One line: the size, the counts and the definition."""
+        o = self.options
+        n = len(self._verdicts)
+        kind = o["reverses"] if isinstance(o["reverses"], str) else repr(o["reverses"])
+        tail = f", {len(self.unknown)} unknown ({len(self.frontier)} frontier states)"
+        return (
+            f"{self.n_states} states, {self.n_transitions} transitions, {n} enabled pairs; "
+            f"{len(self.reversible)} reversible, {len(self.irreversible)} irreversible"
+            f"{tail if self.frontier else ''} ({o['pair']} pairs, {o['hold']} holding, "
+            f"reverses={kind})"
+        )
+
+    def __str__(self) -> str:
+        lines = [self.summary()]
+        for s, a in self.irreversible[:SHOWN]:
+            k = len(self.trace(s)) + 1
+            lines.append(
+                f"  irreversible: state {s!r}, action {a!r}; a shortest trace (length {k}):"
+            )
+            lines.append(self.format_witness(s, a))
+        if len(self.irreversible) > SHOWN:
+            lines.append(f"  ... and {len(self.irreversible) - SHOWN} more irreversible pairs")
+        return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        return (
+            f"<CheckReport {len(self.reversible)} reversible, "
+            f"{len(self.irreversible)} irreversible, {len(self.unknown)} unknown>"
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """The report as plain data for JSON: pairs, witnesses and the definition.
+
+        States and actions are kept as they are; ``json.dumps(...,
+        default=repr)`` writes any that JSON cannot (tuples become lists).
+        """
+        o = {
+            k: (v if isinstance(v, str | float | int) or v is None else repr(v))
+            for k, v in self.options.items()
+        }
+        return {
+            "options": o,
+            "states": self.n_states,
+            "transitions": self.n_transitions,
+            "frontier": len(self.frontier),
+            "verdict": "reversible" if self else "irreversible",
+            "reversible": [list(p) for p in self.reversible],
+            "unknown": [list(p) for p in self.unknown],
+            "irreversible": [
+                {
+                    "state": s,
+                    "action": a,
+                    "start": self.start(s),
+                    "witness": list(self.witness(s, a)),
+                }
+                for s, a in self.irreversible
+            ],
+        }
+
+
+def _one_step(reverses: Any, G: nx.MultiDiGraph, s: Any, a: Any, outcomes: set[Any]) -> bool:
+    """Whether the answer for ``(s, a)`` looks only one step past its outcomes."""
+    if isinstance(reverses, ModelBase):
+        return not any(
+            isinstance(b, lts.Path) for t in outcomes for b in reverses.reverses_for(s, a, t)
+        )
+    return bool(reverses == "actions")
+
+
+def _monotone(reverses: Any, hold: str, one_step: bool) -> bool:
+    """Whether "reversible in the explored world" stays true in every completion (see check)."""
+    if isinstance(reverses, ModelBase):
+        return one_step or hold == "weak"
+    return True  # actions, sequences (executions must complete), strategies
+
+
+def check(
+    G: nx.MultiDiGraph,
+    *,
+    reverses: Any = "actions",
+    pair: str = "strong",
+    hold: str = "strong",
+    metric: Metric | None = None,
+    eps: float = 0.0,
+    eps_prime: float = 0.0,
+    initial: Any = None,
+    max_length: int | None = None,
+) -> CheckReport:
+    """Classify the pairs reachable from the initial states, with shortest witnesses.
+
+    Parameters
+    ----------
+    G : networkx.MultiDiGraph
+        The world, e.g. from :func:`lts.explore` (whose ``G.graph["frontier"]``
+        is honoured) or :func:`lts.read_aut`.
+    reverses, pair, hold, metric, eps, eps_prime, max_length
+        The definition, as for :func:`~reversibility.classify`.
+    initial : state or collection of states, optional
+        Where witnesses start; defaults to ``G.graph["initial"]``, and to
+        every state when the world records none (see :func:`initial_states`).
+
+    Returns
+    -------
+    CheckReport
+        ``report.reversible``, ``.irreversible``, ``.unknown`` (lists of
+        pairs), ``report.witness(s, a)``; ``bool(report)`` is true iff
+        nothing reachable is irreversible.
+
+    Raises
+    ------
+    OptionError
+        On an option :func:`~reversibility.classify` refuses.
+    LtsError
+        If ``G`` is not a world or an initial state is not one of its states.
+
+    See Also
+    --------
+    assert_reversible : the same, as a test assertion.
+    lts.explore : build the world from a successor function.
+    reversibility.classify : the answers without witnesses.
+
+    Notes
+    -----
+    Only the part of ``G`` reachable from the initial states is classified:
+    every definition's answer for ``(s, a)`` depends only on ``post(s, a)``
+    and what is reachable from it, so the part gives the same answers as the
+    whole. Witnesses come from one breadth-first search, ``O(n + m)``;
+    the classification costs what :func:`~reversibility.classify` costs.
+
+    **Truncation is never irreversibility.** Let ``W`` be the explored world
+    and ``F`` its frontier: states seen but not expanded, with no
+    transitions in ``W``. Every other state of ``W`` was expanded and has
+    all of its transitions. The true world ``W*`` is some *completion*:
+    it agrees with ``W`` on expanded states and may give frontier states any
+    transitions, to seen states or to new ones. Let ``R_F`` be the states of
+    ``W`` from which ``F`` is reachable. For an enabled pair ``(s, a)``
+    (``s`` is expanded, so ``post(s, a)`` is exact) the report says
+
+    * the answer of ``W``, if the pair does not *touch* the frontier: for
+      single actions (and models whose reverses are single actions) no
+      outcome is in ``F``; otherwise no outcome is in ``R_F``. Then
+      everything the answer reads — the outcomes, and the transitions of
+      the states reachable from them (one step of them for single actions)
+      — is made of expanded states, which every completion keeps as they
+      are; the answer is the same in ``W*``;
+    * *reversible*, if the pair touches the frontier but is reversible in
+      ``W`` and the definition is monotone under completion. It is for
+      single actions (a reverse that holds in ``W``, weakly or strongly,
+      reads only states with transitions in ``W``, hence expanded), for
+      sequences (a weak return is a path, kept in ``W*``; a strong return is
+      a sequence all of whose executions *complete* in ``W``, so none passes
+      through a frontier state before its end, and its executions in ``W*``
+      are the same), for strategies (a winning region of ``W`` with its
+      policy uses only expanded states outside the targets, and stays
+      winning in ``W*``: the weak and strong fixpoints grow with the
+      explored part, and the strong-cyclic region of ``W`` is a
+      post-fixpoint in ``W*``), and for models under weak holding or with
+      single-action reverses. A model's sequence reverse under strong
+      holding counts only *completed* executions, which a completion can
+      add, so it is not monotone;
+    * *unknown* otherwise: the pair touches the frontier and ``W`` alone
+      cannot settle it. An irreversible verdict is therefore only given
+      where ``W*`` has the same answer.
+
+    This is sound and may be cautious: a strongly reversible pair with one
+    outcome that reaches the frontier is unknown even when another of its
+    outcomes certainly cannot be undone.
+
+    Examples
+    --------
+    >>> import lts, reversibility as rv
+    >>> from lts.examples import door
+    >>> report = rv.check(door())
+    >>> report.irreversible, bool(report)
+    ([('closed', 'break')], False)
+    >>> print(report)
+    3 states, 3 transitions, 3 enabled pairs; 2 reversible, 1 irreversible (strong pairs, \
+strong holding, reverses=actions)
+      irreversible: state 'closed', action 'break'; a shortest trace (length 1):
+        'closed'
+          --'break'--> {'broken'}   (irreversible here)
+
+    A bounded exploration leaves what it did not see unknown:
+
+    >>> G = lts.explore(0, lambda x: [("inc", (x + 1) % 5), ("reset", 0)], max_depth=2)
+    >>> r = rv.check(G, reverses="sequences", hold="weak")
+    >>> r.reversible, r.irreversible, r.unknown
+    ([(0, 'inc'), (0, 'reset'), (1, 'reset')], [], [(1, 'inc')])
+    """
+    lts.check_world(G)
+    starts = initial_states(G, initial)
+    parent = _bfs_parents(G, starts)
+    H = G if len(parent) == G.number_of_nodes() else G.subgraph(parent).copy()
+    frontier = frozenset(x for x in G.graph.get("frontier", ()) if _has(G, x) and x in parent)
+    options: dict[str, Any] = {
+        "reverses": reverses,
+        "pair": pair,
+        "hold": hold,
+        "metric": metric,
+        "eps": eps,
+        "eps_prime": eps_prime,
+    }
+    answers: dict[tuple[Any, Any], bool] = classify(H, **options, max_length=max_length)
+    verdicts: dict[tuple[Any, Any], bool | None] = {}
+    touching = _reaching(H, frontier) if frontier else set()
+    order = {x: i for i, x in enumerate(parent)}
+    for (s, a), ok in sorted(answers.items(), key=lambda item: order[item[0][0]]):
+        verdict: bool | None = bool(ok)
+        if frontier:
+            outcomes = lts.post(H, s, a)
+            one_step = _one_step(reverses, H, s, a, outcomes)
+            near = frontier if one_step else touching
+            if any(t in near for t in outcomes) and not (
+                verdict and _monotone(reverses, hold, one_step)
+            ):
+                verdict = None
+        verdicts[s, a] = verdict
+    if max_length is not None:
+        options["max_length"] = max_length
+    return CheckReport(
+        H,
+        verdicts=verdicts,
+        parent=parent,
+        frontier=frontier,
+        options=options,
+        n_transitions=H.number_of_edges(),
+    )
+
+
+def assert_reversible(G: nx.MultiDiGraph, **options: Any) -> CheckReport:
+    """Fail with :class:`IrreversibleError` if a reachable pair of ``G`` is irreversible.
+
+    Takes the options of :func:`check`; returns the report when nothing is
+    irreversible (unknown pairs do not fail: see the report for them).
+
+    Raises
+    ------
+    IrreversibleError
+        An :class:`AssertionError` whose message holds the shortest
+        counterexample traces.
+
+    Examples
+    --------
+    >>> import lts, reversibility as rv
+    >>> from lts.examples import door
+    >>> rv.assert_reversible(door())
+    Traceback (most recent call last):
+    ...
+    reversibility.check.IrreversibleError: 3 states, ... 1 irreversible ...
+      irreversible: state 'closed', action 'break'; a shortest trace (length 1):
+    ...
+    >>> rv.assert_reversible(lts.from_transitions([(0, "a", 1), (1, "b", 0)]))
+    <CheckReport 2 reversible, 0 irreversible, 0 unknown>
+    """
+    report = check(G, **options)
+    if not report:
+        raise IrreversibleError(report)
+    return report
+
+
+def add_check_options(parser: argparse.ArgumentParser) -> None:
+    """Add the witness, drawing and verdict options of ``reversibility check`` to ``parser``."""
+    parser.add_argument(
+        "--witness", action="store_true", help="print a shortest trace to each irreversible pair"
+    )
+    parser.add_argument("--json", action="store_true", help="print the report as JSON")
+    parser.add_argument("--dot", metavar="OUT", help="write the world as Graphviz DOT")
+    parser.add_argument("--png", metavar="OUT", help="draw the world as a PNG (small worlds)")
+    from reversibility.examples import SYSTEMS
+
+    parser.add_argument(
+        "--system",
+        action="append",
+        choices=sorted(SYSTEMS),
+        help="a system given as code (reversibility.examples), explored with lts.explore",
+    )
+    parser.add_argument("--max-states", type=int, help="bound on explored states (--system)")
+    parser.add_argument("--max-depth", type=int, help="bound on explored depth (--system)")
+    parser.add_argument(
+        "--fail-on-irreversible",
+        action="store_true",
+        help="exit with status 3 when a reachable pair is irreversible",
+    )
+
+
+#: Exit status of ``reversibility check --fail-on-irreversible`` when a pair is irreversible.
+EXIT_IRREVERSIBLE = 3
+
+
+def system_worlds(args: argparse.Namespace) -> list[tuple[str, nx.MultiDiGraph]]:
+    """The worlds of the ``--system`` options, explored under ``--max-states``/``--max-depth``."""
+    from reversibility.examples import SYSTEMS
+
+    worlds = []
+    for name in getattr(args, "system", None) or ():
+        initial, successors, key = SYSTEMS[name]()
+        G = lts.explore(
+            initial, successors, key=key, max_states=args.max_states, max_depth=args.max_depth
+        )
+        worlds.append((f"system {name}", G))
+    return worlds
+
+
+def run_check(args: argparse.Namespace, G: nx.MultiDiGraph, *, label: str) -> int:
+    """Check one world for the command line: print, draw, and return the exit status.
+
+    ``args`` holds ``pair``, ``hold``, ``reverses``, ``max_length``, ``show``
+    and the options of :func:`add_check_options`.
+    """
+    options: dict[str, Any] = {"pair": args.pair, "hold": args.hold, "reverses": args.reverses}
+    if getattr(args, "max_length", None) is not None:
+        options["max_length"] = args.max_length
+    report = check(G, **options)
+    if args.json:
+        print(json.dumps({"world": label, **report.to_dict()}, default=repr))
+    else:
+        print(f"{label}: {report.summary()}")
+        show = args.show
+        for s, a in report.irreversible[:show]:
+            print(f"  irreversible: state {s!r}, action {a!r}")
+            if args.witness:
+                print(f"    witness: {' '.join(repr(b) for b in report.witness(s, a))}")
+                print(report.format_witness(s, a))
+        if len(report.irreversible) > show:
+            print(f"  ... and {len(report.irreversible) - show} more (--show N to list more)")
+    if args.dot or args.png:
+        from reversibility import drawing
+
+        if args.dot:
+            drawing.write_dot(G, args.dot, report=report)
+        if args.png:
+            drawing.draw_png(G, args.png, report=report)
+    if args.fail_on_irreversible and not report:
+        return EXIT_IRREVERSIBLE
+    return 0

@@ -1,0 +1,301 @@
+"""Systems given as code, for :func:`lts.explore` and :func:`reversibility.check` (SPEC §9).
+
+Each system is an initial state and a successor function, the way users
+hold their systems: a sliding puzzle, the Towers of Hanoi, a counter, a
+migration tool with one irreversible operation behind a guard, and a
+MiniGrid-style grid with lava explored by copying the environment. Their
+state spaces are known in closed form, which is how the tests check
+:func:`lts.explore`. :data:`SYSTEMS` maps names to functions returning
+``(initial, successors, key)``; ``reversibility check --system NAME`` uses it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Hashable, Iterator
+from typing import Any
+
+from lts.errors import LtsError
+
+__all__ = [
+    "HEADINGS",
+    "LAVA_LAYOUT",
+    "SYSTEMS",
+    "LavaGrid",
+    "counter",
+    "hanoi",
+    "lava_grid",
+    "migrations",
+    "sliding_puzzle",
+]
+
+Successors = Callable[[Any], Iterator[tuple[Hashable, Any]]]
+
+_MOVES = {"up": (-1, 0), "down": (1, 0), "left": (0, -1), "right": (0, 1)}
+
+
+def _check_size(name: str, value: Any, least: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < least:
+        raise LtsError(f"{name}={value!r} must be an integer of at least {least}")
+    return value
+
+
+def sliding_puzzle(rows: int = 2, cols: int = 3) -> tuple[tuple[int, ...], Successors]:
+    """A sliding-tile puzzle: the blank ``0`` moves up, down, left or right.
+
+    States are tuples of tiles in row-major order; the initial state is the
+    solved board ``(1, 2, ..., rows·cols - 1, 0)``. Half of the permutations
+    are reachable: ``(rows·cols)!/2`` states. Every move is undone by the
+    opposite one.
+
+    Examples
+    --------
+    >>> import lts
+    >>> start, successors = sliding_puzzle(2, 2)
+    >>> start, sorted(successors(start))
+    ((1, 2, 3, 0), [('left', (1, 2, 0, 3)), ('up', (1, 0, 3, 2))])
+    >>> lts.explore(start, successors).number_of_nodes()
+    12
+    """
+    _check_size("rows", rows, 1)
+    _check_size("cols", cols, 1)
+    n = rows * cols
+
+    def successors(board: tuple[int, ...]) -> Iterator[tuple[str, tuple[int, ...]]]:
+        i = board.index(0)
+        r, c = divmod(i, cols)
+        for a, (dr, dc) in _MOVES.items():
+            rr, cc = r + dr, c + dc
+            if 0 <= rr < rows and 0 <= cc < cols:
+                j = rr * cols + cc
+                nxt = list(board)
+                nxt[i], nxt[j] = nxt[j], 0
+                yield a, tuple(nxt)
+
+    return (*range(1, n), 0), successors
+
+
+def hanoi(discs: int = 3) -> tuple[tuple[int, ...], Successors]:
+    """The Towers of Hanoi: ``3**discs`` states, each a tuple giving every disc's peg.
+
+    Disc 0 is the smallest; the action ``(p, q)`` moves the top disc of peg
+    ``p`` onto peg ``q`` when that disc is smaller than ``q``'s top disc.
+    All discs start on peg 0.
+
+    Examples
+    --------
+    >>> import lts
+    >>> start, successors = hanoi(2)
+    >>> sorted(successors(start))
+    [((0, 1), (1, 0)), ((0, 2), (2, 0))]
+    >>> lts.explore(start, successors).number_of_nodes()
+    9
+    """
+    _check_size("discs", discs, 1)
+
+    def successors(pegs: tuple[int, ...]) -> Iterator[tuple[tuple[int, int], tuple[int, ...]]]:
+        top: dict[int, int] = {}
+        for disc in reversed(range(discs)):
+            top[pegs[disc]] = disc  # smaller discs overwrite larger ones
+        for p, disc in sorted(top.items()):
+            for q in range(3):
+                if q != p and (q not in top or top[q] > disc):
+                    yield (p, q), (*pegs[:disc], q, *pegs[disc + 1 :])
+
+    return (0,) * discs, successors
+
+
+def counter(n: int = 5) -> tuple[int, Successors]:
+    """A counter modulo ``n`` with ``"inc"`` and ``"reset"``: ``n`` states.
+
+    ``"reset"`` cannot be undone by one action (nor ``"inc"`` for ``n > 2``),
+    but any sequence of increments goes round.
+
+    Examples
+    --------
+    >>> start, successors = counter(3)
+    >>> list(successors(2))
+    [('inc', 0), ('reset', 0)]
+    """
+    _check_size("n", n, 1)
+
+    def successors(x: int) -> Iterator[tuple[str, int]]:
+        yield "inc", (x + 1) % n
+        yield "reset", 0
+
+    return 0, successors
+
+
+def migrations(versions: int = 3) -> tuple[tuple[int, bool, bool], Successors]:
+    """A schema migration tool with one irreversible operation behind a guard.
+
+    A state is ``(version, confirmed, purged)``. ``"up"`` and ``"down"``
+    move between versions ``0..versions`` and undo each other; ``"confirm"``
+    and ``"cancel"`` set and clear the guard; ``"purge"`` drops the old
+    data, enabled only at the latest version with the guard set, and
+    nothing brings the data back: after it, ``"down"`` is refused and only
+    the guard can be toggled.
+
+    Examples
+    --------
+    >>> import lts, reversibility as rv
+    >>> start, successors = migrations(2)
+    >>> report = rv.check(lts.explore(start, successors))
+    >>> [pair for pair in report.irreversible if pair[1] == "purge"]
+    [((2, True, False), 'purge')]
+    >>> report.witness((2, True, False), "purge")
+    Path(('up', 'up', 'confirm', 'purge'))
+    """
+    _check_size("versions", versions, 1)
+
+    def successors(state: tuple[int, bool, bool]) -> Iterator[tuple[str, tuple[int, bool, bool]]]:
+        v, confirmed, purged = state
+        if not purged and v < versions:
+            yield "up", (v + 1, confirmed, purged)
+        if not purged and v > 0:
+            yield "down", (v - 1, confirmed, purged)
+        yield ("cancel", (v, False, purged)) if confirmed else ("confirm", (v, True, purged))
+        if confirmed and v == versions and not purged:
+            yield "purge", (v, confirmed, True)
+
+    return (0, False, False), successors
+
+
+#: Headings of :class:`LavaGrid` in turning order (``"left"`` goes to the previous one).
+HEADINGS = ((0, 1), (1, 0), (0, -1), (-1, 0))  # east, south, west, north
+
+
+class LavaGrid:
+    """A tiny MiniGrid-style environment: an agent on a grid with walls and lava.
+
+    The agent has a cell ``(row, col)`` and a heading; ``"left"`` and
+    ``"right"`` turn it, ``"forward"`` moves it one cell unless a wall is in
+    the way. Stepping into lava ends the episode: a terminal environment
+    has no actions. Like a MiniGrid or Gymnasium environment, it is stepped
+    in place; :meth:`copy` duplicates it, which is how :func:`lava_grid`
+    explores it.
+
+    Parameters
+    ----------
+    layout : str
+        Rows of ``#`` wall, ``L`` lava, ``.`` floor and one ``A``, the agent
+        (heading east).
+
+    Examples
+    --------
+    >>> env = LavaGrid(LAVA_LAYOUT)
+    >>> env.state()
+    ((1, 1), 0, False)
+    >>> env.step("forward"); env.step("forward"); env.state()
+    ((1, 3), 0, True)
+    """
+
+    ACTIONS = ("left", "right", "forward")
+
+    def __init__(self, layout: str) -> None:
+        self.walls: frozenset[tuple[int, int]] = frozenset()
+        self.lava: frozenset[tuple[int, int]] = frozenset()
+        walls, lava, agents = set(), set(), []
+        for r, line in enumerate(layout.splitlines()):
+            for c, ch in enumerate(line):
+                if ch == "#":
+                    walls.add((r, c))
+                elif ch == "L":
+                    lava.add((r, c))
+                elif ch == "A":
+                    agents.append((r, c))
+                elif ch != ".":
+                    raise LtsError(f"layout cell {(r, c)} is {ch!r}; expected one of '#L.A'")
+        if len(agents) != 1:
+            raise LtsError(f"a layout needs exactly one agent 'A', got {len(agents)}")
+        self.walls, self.lava = frozenset(walls), frozenset(lava)
+        self.agent = agents[0]
+        self.heading = 0
+        self.done = False
+
+    def copy(self) -> LavaGrid:
+        """An independent copy (the layout is shared: it never changes)."""
+        other = object.__new__(LavaGrid)
+        other.__dict__.update(self.__dict__)
+        return other
+
+    def state(self) -> tuple[tuple[int, int], int, bool]:
+        """The hashable state ``(cell, heading, done)``: the node of the explored world."""
+        return self.agent, self.heading, self.done
+
+    def step(self, action: str) -> None:
+        """Apply one action in place; stepping a terminal environment is refused."""
+        if self.done:
+            raise LtsError("the episode has ended (the agent stepped into lava)")
+        if action == "left":
+            self.heading = (self.heading - 1) % 4
+        elif action == "right":
+            self.heading = (self.heading + 1) % 4
+        elif action == "forward":
+            dr, dc = HEADINGS[self.heading]
+            cell = (self.agent[0] + dr, self.agent[1] + dc)
+            if cell not in self.walls:
+                self.agent = cell
+                self.done = cell in self.lava
+        else:
+            raise LtsError(f"action {action!r} is not one of {self.ACTIONS}")
+
+
+#: The default lava grid: lava two cells east of the start, a way round below it.
+LAVA_LAYOUT = """\
+#####
+#A.L#
+#...#
+#####"""
+
+
+def lava_grid(
+    layout: str = LAVA_LAYOUT,
+) -> tuple[LavaGrid, Successors, Callable[[LavaGrid], Hashable]]:
+    """A :class:`LavaGrid` as ``(initial, successors, key)``: explored by copying.
+
+    ``successors(env)`` copies the environment once per action and steps the
+    copy, so the user's environment is never mutated; ``key`` gives the
+    hashable state the world stores.
+
+    Examples
+    --------
+    >>> import lts, reversibility as rv
+    >>> env, successors, key = lava_grid()
+    >>> G = lts.explore(env, successors, key=key)
+    >>> G.number_of_nodes()
+    22
+    >>> report = rv.check(G, reverses="sequences", hold="weak")
+    >>> report.irreversible
+    [(((1, 2), 0, False), 'forward'), (((2, 3), 3, False), 'forward')]
+    """
+    env = LavaGrid(layout)
+
+    def successors(e: LavaGrid) -> Iterator[tuple[str, LavaGrid]]:
+        if e.done:
+            return
+        for a in LavaGrid.ACTIONS:
+            nxt = e.copy()
+            nxt.step(a)
+            yield a, nxt
+
+    return env, successors, LavaGrid.state
+
+
+def _plain(
+    make: Callable[..., tuple[Any, Successors]],
+) -> Callable[[], tuple[Any, Successors, None]]:
+    def system() -> tuple[Any, Successors, None]:
+        initial, successors = make()
+        return initial, successors, None
+
+    return system
+
+
+#: Named systems as ``(initial, successors, key)``, for the command line and the docs.
+SYSTEMS: dict[str, Callable[[], tuple[Any, Successors, Any]]] = {
+    "counter": _plain(counter),
+    "hanoi": _plain(hanoi),
+    "lava-grid": lava_grid,
+    "migrations": _plain(migrations),
+    "sliding-puzzle": _plain(sliding_puzzle),
+}

@@ -1,0 +1,211 @@
+"""Property-test undo with Hypothesis: :class:`ReversibilityMachine` and :func:`undoable` (SPEC §9).
+
+The commonest reversibility property in software is *every operation can be
+undone*: editors, migrations up and down, do/undo stacks, transactions. A
+:class:`ReversibilityMachine` is a :class:`hypothesis.stateful.RuleBasedStateMachine`
+whose ``@undoable`` rules are each tried forward, undone, compared with the
+state before, and applied again, so that Hypothesis searches for a sequence
+of steps after which some undo fails, and shrinks it to a shortest one.
+
+This module imports Hypothesis; ``import reversibility`` does not import it.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from typing import Any, ClassVar
+
+from hypothesis import strategies as st
+from hypothesis.stateful import RuleBasedStateMachine, rule
+
+from lts.errors import ReversibilityError
+
+__all__ = ["IrreversibleStep", "ReversibilityMachine", "equality", "undoable"]
+
+
+def equality(x: Any, y: Any) -> float:
+    """The default distance: ``0.0`` if ``x == y``, else ``inf`` (the discrete metric).
+
+    Examples
+    --------
+    >>> equality((1, 2), (1, 2)), equality("a", "b")
+    (0.0, inf)
+    """
+    return 0.0 if x == y else float("inf")
+
+
+class IrreversibleStep(AssertionError, ReversibilityError):
+    """An ``@undoable`` rule whose undo did not bring the state back.
+
+    An :class:`AssertionError` (so Hypothesis and pytest treat it as a
+    failed property) and a :class:`~reversibility.ReversibilityError`.
+
+    Attributes
+    ----------
+    rule, undo : str
+        The names of the rule and of its undo.
+    arguments : dict
+        The rule's arguments.
+    before, after : object
+        ``snapshot()`` before the rule and after its undo.
+    distance, eps : float
+        ``distance(before, after)`` and the tolerance it exceeded.
+    """
+
+    def __init__(
+        self,
+        *,
+        rule: str,
+        undo: str,
+        arguments: dict[str, Any],
+        before: Any,
+        after: Any,
+        distance: float,
+        eps: float,
+    ) -> None:
+        self.rule = rule
+        self.undo = undo
+        self.arguments = arguments
+        self.before = before
+        self.after = after
+        self.distance = distance
+        self.eps = eps
+        args = ", ".join(f"{k}={v!r}" for k, v in arguments.items())
+        super().__init__(
+            f"{undo} did not undo {rule}({args}):\n"
+            f"  before {rule}:   {before!r}\n"
+            f"  after {undo}: {after!r}\n"
+            f"  distance {distance!r} > eps {eps!r}"
+        )
+
+
+class ReversibilityMachine(RuleBasedStateMachine):
+    """A Hypothesis state machine whose ``@undoable`` rules check their undo.
+
+    Subclasses define :meth:`snapshot` (the state compared after an undo)
+    and rules decorated with :func:`undoable`; plain Hypothesis ``@rule``\\ s
+    mix in as steps with no undo, and ``@precondition``, ``@invariant`` and
+    bundles work as usual. ``TestCase`` runs the machine under pytest or
+    unittest.
+
+    Attributes
+    ----------
+    distance : callable
+        ``distance(before, after) -> float``; the default is
+        :func:`equality`. Any metric of :mod:`lts.metrics` fits.
+    eps : float
+        How far the undo may land from the state before; ``0.0`` by default
+        (closed balls, as everywhere in the library: ``distance ≤ eps`` passes).
+
+    Examples
+    --------
+    >>> from hypothesis import settings, strategies as st
+    >>> from hypothesis.stateful import run_state_machine_as_test
+    >>> class Stack(ReversibilityMachine):
+    ...     def __init__(self):
+    ...         super().__init__()
+    ...         self.items = []
+    ...     def snapshot(self):
+    ...         return tuple(self.items)
+    ...     @undoable(undo="pop_last", x=st.integers())
+    ...     def push(self, x):
+    ...         self.items.append(x)
+    ...     def pop_last(self, x):
+    ...         self.items.pop()
+    >>> run_state_machine_as_test(Stack, settings=settings(max_examples=10, database=None))
+    """
+
+    distance: ClassVar[Callable[[Any, Any], float]] = staticmethod(equality)
+    eps: ClassVar[float] = 0.0
+
+    def snapshot(self) -> Any:
+        """The state compared before a rule and after its undo; must be a value, not a view.
+
+        Return an immutable copy (a tuple, a string, a frozen dataclass):
+        a live reference would change with the rule and always compare equal.
+        """
+        raise NotImplementedError(
+            f"{type(self).__name__} must define snapshot(), the state compared after an undo"
+        )
+
+
+def undoable(
+    *, undo: str | Callable[..., Any], **strategies: st.SearchStrategy[Any]
+) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """Make a method a rule of a :class:`ReversibilityMachine` that checks its undo.
+
+    Parameters
+    ----------
+    undo : str or callable
+        The undo: the name of a method of the machine, or a function taking
+        the machine; either way it is called with the rule's arguments.
+    **strategies
+        The rule's arguments, as for :func:`hypothesis.stateful.rule`
+        (``target=``/``targets=`` are passed on too).
+
+    Returns
+    -------
+    callable
+        A decorator; the decorated method is a Hypothesis rule.
+
+    Notes
+    -----
+    A step runs ``before = snapshot()``, the rule, its undo, ``after =
+    snapshot()``; if ``distance(before, after) > eps`` it raises
+    :class:`IrreversibleStep`, otherwise it applies the rule again and the
+    run goes on from that outcome (the rule's second return value is what a
+    ``target`` bundle receives). Each undoable step therefore calls the rule
+    twice: the rule must be deterministic given the state and its arguments.
+
+    Examples
+    --------
+    >>> from hypothesis import strategies as st
+    >>> class Counter(ReversibilityMachine):
+    ...     def __init__(self):
+    ...         super().__init__()
+    ...         self.n = 0
+    ...     def snapshot(self):
+    ...         return self.n
+    ...     @undoable(undo="sub", k=st.integers(0, 3))
+    ...     def add(self, k):
+    ...         self.n += k
+    ...     def sub(self, k):
+    ...         self.n -= k
+    >>> machine = Counter()
+    >>> machine.add(k=2); machine.n
+    2
+    """
+    passed = {k: strategies.pop(k) for k in ("target", "targets") if k in strategies}
+
+    def decorate(f: Callable[..., Any]) -> Callable[..., Any]:
+        name = getattr(f, "__name__", repr(f))
+        undo_name = undo if isinstance(undo, str) else getattr(undo, "__name__", repr(undo))
+
+        @functools.wraps(f)
+        def step(self: ReversibilityMachine, **kwargs: Any) -> Any:
+            before = self.snapshot()
+            f(self, **kwargs)
+            if isinstance(undo, str):
+                getattr(self, undo)(**kwargs)
+            else:
+                undo(self, **kwargs)
+            after = self.snapshot()
+            cls = type(self)
+            d = float(cls.distance(before, after))
+            if not d <= cls.eps:  # a NaN distance fails too
+                raise IrreversibleStep(
+                    rule=name,
+                    undo=undo_name,
+                    arguments=dict(kwargs),
+                    before=before,
+                    after=after,
+                    distance=d,
+                    eps=cls.eps,
+                )
+            return f(self, **kwargs)
+
+        make_rule: Callable[..., Any] = rule  # its overloads cannot see through **passed
+        return make_rule(**passed, **strategies)(step)
+
+    return decorate
