@@ -289,10 +289,13 @@ def _key_of(key: Callable[[Any], Hashable] | None, x: Any, trace: Path | None, p
 def _fail(G: nx.MultiDiGraph, u: Hashable, err: Exception) -> None:
     """Re-raise ``err`` from expanding ``u`` as an :class:`ExplorationError` with a trace."""
     trace = _shortest_trace(G.graph["initial"], G._pred, u)
-    steps = " ".join(repr(a) for a in trace) if trace else "(an initial state)"
+    where = (
+        "the state is reached from an initial state by " + " ".join(repr(a) for a in trace)
+        if trace
+        else "it is an initial state"
+    )
     raise ExplorationError(
-        f"successors({u!r}) failed with {type(err).__name__}: {err}; "
-        f"the state is reached from an initial state by {steps}",
+        f"successors({u!r}) failed with {type(err).__name__}: {err}; {where}",
         state=u,
         trace=trace,
     ) from err
