@@ -21,6 +21,7 @@ __all__ = [
     "LAVA_LAYOUT",
     "SYSTEMS",
     "LavaGrid",
+    "TextBuffer",
     "counter",
     "hanoi",
     "lava_grid",
@@ -279,6 +280,62 @@ def lava_grid(
             yield a, nxt
 
     return env, successors, LavaGrid.state
+
+
+class TextBuffer:
+    """A text buffer with an undo stack, the worked example of :mod:`reversibility.testing`.
+
+    ``insert(pos, s)`` and ``delete(pos, n)`` edit the text (positions are
+    clamped to the buffer) and push what :meth:`undo` needs onto
+    ``history``. With ``skip_empty_inserts=True`` the buffer has a planted,
+    plausible bug: an insert of the empty string is "optimised away"
+    without an entry in the history, so the next undo undoes the operation
+    before it.
+
+    Examples
+    --------
+    >>> b = TextBuffer()
+    >>> b.insert(0, "ab"); b.delete(1, 5); b.text
+    'a'
+    >>> b.undo(); b.text
+    'ab'
+    >>> bad = TextBuffer(skip_empty_inserts=True)
+    >>> bad.insert(0, "ab"); bad.insert(1, ""); bad.undo(); bad.text
+    ''
+    """
+
+    def __init__(self, *, skip_empty_inserts: bool = False) -> None:
+        self.text = ""
+        self.history: list[tuple[str, int, str]] = []
+        self.skip_empty_inserts = skip_empty_inserts
+
+    def _clamp(self, pos: int) -> int:
+        return max(0, min(pos, len(self.text)))
+
+    def insert(self, pos: int, s: str) -> None:
+        """Insert ``s`` before position ``pos``."""
+        pos = self._clamp(pos)
+        if self.skip_empty_inserts and not s:
+            return  # the planted bug: no history entry for a change that changes nothing
+        self.text = self.text[:pos] + s + self.text[pos:]
+        self.history.append(("insert", pos, s))
+
+    def delete(self, pos: int, n: int) -> None:
+        """Delete up to ``n`` characters from position ``pos``."""
+        pos = self._clamp(pos)
+        removed = self.text[pos : pos + n]
+        self.text = self.text[:pos] + self.text[pos + n :]
+        self.history.append(("delete", pos, removed))
+
+    def undo(self) -> None:
+        """Undo the last operation in the history, if any."""
+        if not self.history:
+            return
+        op, pos, s = self.history.pop()
+        if op == "insert":
+            self.text = self.text[:pos] + self.text[pos + len(s) :]
+        else:
+            self.text = self.text[:pos] + s + self.text[pos:]
 
 
 def _plain(
