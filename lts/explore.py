@@ -10,6 +10,7 @@ it saw but did not expand are kept in ``G.graph["frontier"]`` so that
 
 from __future__ import annotations
 
+import gc
 import sys
 from collections.abc import Callable, Hashable, Iterable
 from typing import Any
@@ -204,6 +205,11 @@ def explore(
     bar = _Progress(progress, max_states)
     expanded = 0
     depth = 0
+    # The cyclic collector would rescan the growing world over and over (it
+    # tripled the time at 10^6 transitions); it is paused during the search
+    # and restored after it. The world itself holds no cycles to collect.
+    collecting = gc.isenabled()
+    gc.disable()
     try:
         while level:
             if max_depth is not None and depth >= max_depth:
@@ -216,16 +222,18 @@ def explore(
                     if key is None and max_states is None:
                         out = succ[u]
                         for a, v in successors(state):
-                            keys = out.get(v)
-                            if keys is None:
-                                if v not in node:
-                                    node[v] = {}
-                                    succ[v] = {}
-                                    pred[v] = {}
-                                    nxt.append(v)
-                                keys = out[v] = pred[v][u] = {}
-                            if a not in keys:
-                                keys[a] = {}
+                            if v in out:
+                                keys = out[v]
+                                if a not in keys:
+                                    keys[a] = {}
+                            elif v in node:
+                                out[v] = pred[v][u] = {a: {}}
+                            else:
+                                node[v] = {}
+                                succ[v] = {}
+                                out[v] = keys = {a: {}}
+                                pred[v] = {u: keys}
+                                nxt.append(v)
                         expanded += 1
                         if not expanded % _PROGRESS_EVERY:
                             bar.update(expanded)
@@ -255,8 +263,8 @@ def explore(
                             nxt.append(k)
                             if rep is not None:
                                 rep[k] = v
-                        keys = out[k] = pred[k][u] = {}
-                    if a not in keys:
+                        out[k] = pred[k][u] = {a: {}}
+                    elif a not in keys:
                         keys[a] = {}
                 expanded += 1
                 if not expanded % _PROGRESS_EVERY:
@@ -264,6 +272,8 @@ def explore(
             level = nxt
             depth += 1
     finally:
+        if collecting:
+            gc.enable()
         bar.close()
     G.graph["frontier"] = frozenset(frontier)
     return G
