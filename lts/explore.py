@@ -254,8 +254,8 @@ def explore(
                         break
                 out = succ[u]
                 for a, v, k in pairs:
-                    keys = out.get(k)
-                    if keys is None:
+                    found = out.get(k)
+                    if found is None:
                         if k not in node:
                             node[k] = {}
                             succ[k] = {}
@@ -264,8 +264,8 @@ def explore(
                             if rep is not None:
                                 rep[k] = v
                         out[k] = pred[k][u] = {a: {}}
-                    elif a not in keys:
-                        keys[a] = {}
+                    elif a not in found:
+                        found[a] = {}
                 expanded += 1
                 if not expanded % _PROGRESS_EVERY:
                     bar.update(expanded)
