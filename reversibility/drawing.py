@@ -7,7 +7,8 @@ initial states (double outline) and the frontier (dashed outline), and
 highlight one witness path (blue): by default that of the first
 irreversible pair of the report.
 
-Neither pydot nor matplotlib is imported before a picture is asked for.
+Neither pydot nor matplotlib is imported before a picture is asked for, and
+no pyplot figure is left open.
 """
 
 from __future__ import annotations
@@ -147,6 +148,7 @@ def draw_png(
     report: CheckReport | None = None,
     witness: tuple[Any, Any] | None = None,
     seed: int = 0,
+    max_states: int = MAX_PNG_STATES,
 ) -> None:
     """Draw a small world to a PNG with matplotlib: irreversible edges red, a witness blue.
 
@@ -160,19 +162,31 @@ def draw_png(
         As for :func:`picture_graph`.
     seed : int
         Seed of the spring layout, so the same world gives the same picture.
+    max_states : int
+        Refuse worlds with more states than this (default :data:`MAX_PNG_STATES`).
 
     Raises
     ------
     LtsError
-        If the world has more than :data:`MAX_PNG_STATES` states (use
+        If the world has more than ``max_states`` states (use
         :func:`write_dot` and Graphviz for large worlds).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from lts.examples import door
+    >>> out = pathlib.Path(tempfile.mkdtemp()) / "door.png"
+    >>> draw_png(door(), out)
+    >>> out.read_bytes()[:4]
+    b'\\x89PNG'
     """
-    if G.number_of_nodes() > MAX_PNG_STATES:
+    if G.number_of_nodes() > max_states:
         raise lts.LtsError(
             f"the world has {G.number_of_nodes()} states; draw_png draws at most "
-            f"{MAX_PNG_STATES} (write DOT with write_dot for larger worlds)"
+            f"{max_states} (write DOT with write_dot for larger worlds)"
         )
-    from matplotlib.figure import Figure  # no pyplot: the global backend is left alone
+    # A Figure of its own rather than pyplot.figure: no window, no figure left open.
+    from matplotlib.figure import Figure
 
     P = picture_graph(G, report=report, witness=witness)
     pos = nx.spring_layout(P, seed=seed)

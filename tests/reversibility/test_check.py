@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import re
+from pathlib import Path
 from typing import Any
 
 import networkx as nx
@@ -273,3 +275,22 @@ class TestCommandLine:
         main(["check", "--example", "door", "--dot", str(dot), "--png", str(png)])
         assert dot.read_text().startswith("digraph")
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+DOCS = Path(__file__).resolve().parents[2] / "docs" / "checking.md"
+
+
+def test_the_checking_page_runs(capsys: pytest.CaptureFixture[str]) -> None:
+    """Every ```python block of docs/checking.md, in order, in one namespace."""
+    blocks = re.findall(r"^```python\n(.*?)^```", DOCS.read_text(encoding="utf-8"), re.S | re.M)
+    assert len(blocks) >= 8
+    namespace: dict[str, Any] = {"__name__": "docs_checking"}
+    for i, block in enumerate(blocks):
+        exec(compile(block, f"{DOCS.name}[block {i}]", "exec"), namespace)
+    out = capsys.readouterr().out
+    # The page shows these outputs as text; they must stay what the code prints.
+    page = DOCS.read_text(encoding="utf-8")
+    for line in out.splitlines():
+        shown = ("irreversible here" in line, line.startswith("  before"), "did not undo" in line)
+        if any(shown) or line.startswith("10 states"):
+            assert line.strip() in page, line
