@@ -221,19 +221,21 @@ def explore(
                 try:
                     if key is None and max_states is None:
                         out = succ[u]
+                        # Ordered so that a new state is hashed as few times as possible
+                        # (tuple states rehash on every lookup).
                         for a, v in successors(state):
-                            if v in out:
-                                keys = out[v]
-                                if a not in keys:
-                                    keys[a] = {}
-                            elif v in node:
-                                out[v] = pred[v][u] = {a: {}}
-                            else:
+                            if v not in node:
                                 node[v] = {}
                                 succ[v] = {}
                                 out[v] = keys = {a: {}}
                                 pred[v] = {u: keys}
                                 nxt.append(v)
+                            elif v in out:
+                                keys = out[v]
+                                if a not in keys:
+                                    keys[a] = {}
+                            else:
+                                out[v] = pred[v][u] = {a: {}}
                         expanded += 1
                         if not expanded % _PROGRESS_EVERY:
                             bar.update(expanded)

@@ -134,8 +134,8 @@ class CheckReport:
 
     Attributes
     ----------
-    reversible, irreversible, unknown : list of (state, action)
-        The enabled pairs at states reachable from the initial states, in
+    reversible, irreversible, unknown : list
+        The enabled pairs ``(s, a)`` at states reachable from the initial states, in
         breadth-first order of their states. ``unknown`` pairs are those
         whose answer depends on the frontier of a bounded exploration.
     initial : frozenset

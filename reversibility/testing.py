@@ -89,14 +89,11 @@ class ReversibilityMachine(RuleBasedStateMachine):
     bundles work as usual. ``TestCase`` runs the machine under pytest or
     unittest.
 
-    Attributes
-    ----------
-    distance : callable
-        ``distance(before, after) -> float``; the default is
-        :func:`equality`. Any metric of :mod:`lts.metrics` fits.
-    eps : float
-        How far the undo may land from the state before; ``0.0`` by default
-        (closed balls, as everywhere in the library: ``distance ≤ eps`` passes).
+    Two class attributes set the comparison: ``distance(before, after) ->
+    float`` (default :func:`equality`; any metric of :mod:`lts.metrics`
+    fits) and ``eps``, how far the undo may land from the state before
+    (``0.0`` by default; closed balls, as everywhere in the library:
+    ``distance ≤ eps`` passes).
 
     Examples
     --------
