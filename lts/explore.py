@@ -161,7 +161,12 @@ def explore(
     ``successors``: one per expanded state. The world is filled in
     networkx's own adjacency layout as the search goes, rather than through
     ``add_edge``, which would cost several times the search itself
-    (``benchmarks/bench_explore.py``).
+    (``benchmarks/bench_explore.py``). Python's cyclic garbage collector is
+    paused during the search (it would rescan the growing world again and
+    again) and restored afterwards, also when ``successors`` raises.
+
+    The frontier is what was *not expanded*: a state at the depth bound is
+    in it even if it has no successors, since the search never asked.
 
     Examples
     --------
@@ -221,6 +226,7 @@ def explore(
                 try:
                     if key is None and max_states is None:
                         out = succ[u]
+                        keys: dict[Hashable, Any]
                         # Ordered so that a new state is hashed as few times as possible
                         # (tuple states rehash on every lookup).
                         for a, v in successors(state):

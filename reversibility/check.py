@@ -175,7 +175,14 @@ class CheckReport:
         return not self.irreversible
 
     def verdict(self, s: Any, a: Any) -> bool | None:
-        """``True`` (reversible), ``False`` (irreversible) or ``None`` (unknown) for ``(s, a)``."""
+        """``True`` (reversible), ``False`` (irreversible) or ``None`` (unknown) for ``(s, a)``.
+
+        Examples
+        --------
+        >>> from lts.examples import door
+        >>> check(door()).verdict("closed", "break")
+        False
+        """
         self._check_pair(s, a)
         return self._verdicts[s, a]
 
@@ -192,6 +199,12 @@ class CheckReport:
         ------
         LtsError
             If ``s`` is not reachable from the initial states.
+
+        Examples
+        --------
+        >>> from lts.examples import door
+        >>> check(door(), initial="open").trace("closed")
+        [('open', 'close', 'closed')]
         """
         if not _has(self._G, s) or s not in self._parent:
             raise lts.LtsError(f"state {s!r} is not reachable from the initial states")
@@ -213,6 +226,12 @@ class CheckReport:
         ------
         LtsError
             If ``(s, a)`` is not an enabled pair reachable from the initial states.
+
+        Examples
+        --------
+        >>> from lts.examples import door
+        >>> check(door(), initial="open").witness("closed", "break")
+        Path(('close', 'break'))
         """
         self._check_pair(s, a)
         return lts.Path([b for _, b, _ in self.trace(s)] + [a])
@@ -494,7 +513,19 @@ def assert_reversible(G: nx.MultiDiGraph, **options: Any) -> CheckReport:
 
 
 def add_check_options(parser: argparse.ArgumentParser) -> None:
-    """Add the witness, drawing and verdict options of ``reversibility check`` to ``parser``."""
+    """Add the witness, drawing, system and verdict options of ``reversibility check``.
+
+    The command line's ``check`` parser calls this, so the options live
+    beside :func:`run_check`, which reads them.
+
+    Examples
+    --------
+    >>> parser = argparse.ArgumentParser()
+    >>> add_check_options(parser)
+    >>> args = parser.parse_args(["--witness", "--system", "counter", "--max-depth", "3"])
+    >>> args.witness, args.system, args.max_depth, args.fail_on_irreversible
+    (True, ['counter'], 3, False)
+    """
     parser.add_argument(
         "--witness", action="store_true", help="print a shortest trace to each irreversible pair"
     )
@@ -523,7 +554,14 @@ EXIT_IRREVERSIBLE = 3
 
 
 def system_worlds(args: argparse.Namespace) -> list[tuple[str, nx.MultiDiGraph]]:
-    """The worlds of the ``--system`` options, explored under ``--max-states``/``--max-depth``."""
+    """The worlds of the ``--system`` options, explored under ``--max-states``/``--max-depth``.
+
+    Examples
+    --------
+    >>> args = argparse.Namespace(system=["counter"], max_states=None, max_depth=2)
+    >>> [(label, sorted(G), sorted(G.graph["frontier"])) for label, G in system_worlds(args)]
+    [('system counter', [0, 1, 2], [2])]
+    """
     from reversibility.examples import SYSTEMS
 
     worlds = []
@@ -540,7 +578,25 @@ def run_check(args: argparse.Namespace, G: nx.MultiDiGraph, *, label: str) -> in
     """Check one world for the command line: print, draw, and return the exit status.
 
     ``args`` holds ``pair``, ``hold``, ``reverses``, ``max_length``, ``show``
-    and the options of :func:`add_check_options`.
+    and the options of :func:`add_check_options`. With ``--json`` it prints
+    one JSON object per world. The status is ``0``, or
+    :data:`EXIT_IRREVERSIBLE` under ``--fail-on-irreversible`` when a
+    reachable pair is irreversible.
+
+    Examples
+    --------
+    >>> from lts.examples import door
+    >>> args = argparse.Namespace(
+    ...     pair="strong", hold="strong", reverses="actions", max_length=None, show=5,
+    ...     witness=True, json=False, dot=None, png=None, fail_on_irreversible=True)
+    >>> run_check(args, door(), label="door")
+    door: 3 states, 3 transitions, 3 enabled pairs; 2 reversible, 1 irreversible (strong pairs, \
+strong holding, reverses=actions)
+      irreversible: state 'closed', action 'break'
+        witness: 'break'
+        'closed'
+          --'break'--> {'broken'}   (irreversible here)
+    3
     """
     options: dict[str, Any] = {"pair": args.pair, "hold": args.hold, "reverses": args.reverses}
     if getattr(args, "max_length", None) is not None:

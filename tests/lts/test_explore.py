@@ -259,3 +259,20 @@ class TestAgainstTheReference:
         for x in G:
             expected = set() if x in G.graph["frontier"] else set(full.edges(x, keys=True))
             assert set(G.edges(x, keys=True)) == expected
+
+
+def test_the_garbage_collector_is_restored() -> None:
+    import gc
+
+    assert gc.isenabled()
+    lts.explore(0, lambda x: [("inc", (x + 1) % 5)])
+    assert gc.isenabled()
+    with pytest.raises(lts.ExplorationError):
+        lts.explore(0, lambda x: 1 / 0)
+    assert gc.isenabled()
+    gc.disable()
+    try:
+        lts.explore(0, lambda x: [])
+        assert not gc.isenabled(), "a collector the caller paused stays paused"
+    finally:
+        gc.enable()
