@@ -254,6 +254,18 @@ class TestCommandLine:
         assert "witness: 'break'" in out
         assert "--'break'--> {'broken'}" in out
 
+    def test_an_aut_file_with_witnesses(
+        self, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    ) -> None:
+        path = tmp_path / "door.aut"
+        G = lts.from_transitions([(0, "open", 1), (1, "close", 0), (1, "smash", 2)])
+        G.graph["initial"] = 0
+        lts.write_aut(G, path)
+        assert main(["check", str(path), "--witness", "--fail-on-irreversible"]) == 3
+        out = capsys.readouterr().out
+        assert "irreversible: state 1, action 'smash'" in out
+        assert "witness: 'open' 'smash'" in out
+
     def test_json(self, capsys: pytest.CaptureFixture[str]) -> None:
         main(["check", "--example", "slippery-ledge", "--json"])
         data = json.loads(capsys.readouterr().out)

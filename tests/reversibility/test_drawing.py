@@ -66,6 +66,8 @@ class TestMarks:
         assert initial == ["0"]
 
 
+# pydot's own DOT parser (used here only to read the output back) calls pyparsing's old names.
+@pytest.mark.filterwarnings("ignore:'setParseAction' deprecated")
 class TestDot:
     def test_dot_parses_back_with_the_same_edges(self, tmp_path: Path) -> None:
         G = slippery_ledge()
