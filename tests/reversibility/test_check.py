@@ -20,6 +20,11 @@ from reversibility.check import EXIT_IRREVERSIBLE, initial_states
 from reversibility.cli import EXIT_OK, main
 from reversibility.examples import counter, lava_grid, migrations, sliding_puzzle
 
+#: "b" undoes "a"; the sequence "a a" undoes "b".
+MODEL = rv.ReversibilityModel(
+    rules=[rv.Rule("a", "b", None), rv.Rule("b", lts.Path(["a", "a"]), None)]
+)
+
 #: The definitions the truncation property is checked for (reverses, pair, hold, extra options).
 DEFINITIONS: list[dict[str, Any]] = [
     {"reverses": "actions", "pair": "strong", "hold": "strong"},
@@ -31,6 +36,9 @@ DEFINITIONS: list[dict[str, Any]] = [
     {"reverses": "strategies", "pair": "strong", "hold": "weak"},
     {"reverses": "strategies", "pair": "strong", "hold": "strong"},
     {"reverses": "strategies", "pair": "weak", "hold": "strong-cyclic"},
+    # A model with a sequence reverse: under strong holding the one non-monotone case.
+    {"reverses": MODEL, "pair": "strong", "hold": "strong"},
+    {"reverses": MODEL, "pair": "weak", "hold": "weak"},
 ]
 
 
