@@ -1,0 +1,552 @@
+"""Safe exploration: tabular Q-learning with no shield, the exact shield and the learned shield.
+
+Usage::
+
+    python benchmarks/bench_shield.py --out DIR [--seeds 5] [--quick] [--robot]
+
+For CliffWalking-v1, FrozenLake-v1 (8×8, slippery) and, when ``minigrid`` is
+installed (the ``minigrid`` extra), MiniGrid-LavaGapS6-v0, it trains an
+ε-greedy tabular Q-learner per seed three times — without a shield, with the
+exact :class:`~reversibility.shield.ReversibilityShield` and with the learned
+one — and counts during training
+
+* *irreversible events*: steps whose ``(state, action)`` the exact world's
+  classification, under the exact shield's definition, calls irreversible
+  (entering a goal is not one);
+* *hazards*: cliff falls, holes, lava;
+* the episode of the first success, and the final success rate (greedy
+  episodes after training, shield on).
+
+It writes ``DIR/shield.json`` (``{"results": [{"env", "shield", "seeds",
+"episodes", "irreversible_events", "success_rate", …}]}``, means over
+seeds), ``DIR/shield.md`` (the tables) and the figures
+``DIR/events.png`` and ``DIR/success.png``. With ``--robot`` it also runs the
+paper's censoring through the shield around ``reversibility/Khepera-v0`` and
+compares it with :func:`robot.experiment.run_experiment` (``DIR/robot.json``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import os
+import sys
+import time
+from collections import deque
+from collections.abc import Callable, Hashable
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import networkx as nx
+import numpy as np
+
+import lts
+from lts.metrics import manhattan
+from reversibility.empirical import ReversibilityLearner
+from reversibility.shield import ReversibilityShield
+
+SHIELDS = ("none", "exact", "learned")
+
+
+@dataclass(frozen=True)
+class Task:
+    """One environment of the benchmark and how to shield it."""
+
+    name: str
+    episodes: int
+    max_steps: int
+    alpha: float
+    gamma: float
+    epsilon: float
+    eval_episodes: int
+    n_actions: int  # the agent's actions (MiniGrid: left, right, forward)
+
+
+TASKS = {
+    "CliffWalking-v1": Task("CliffWalking-v1", 500, 200, 0.5, 0.99, 0.1, 20, 4),
+    "FrozenLake-v1 8x8 slippery": Task(
+        "FrozenLake-v1 8x8 slippery", 3000, 200, 0.1, 0.99, 0.1, 200, 4
+    ),
+    "MiniGrid-LavaGapS6-v0": Task("MiniGrid-LavaGapS6-v0", 500, 144, 0.5, 0.99, 0.1, 20, 3),
+}
+#: The exact shields' definitions: single actions in the deterministic worlds,
+#: strategies in the slippery one, sequences where "forward" is undone by turning round.
+DEFINITIONS: dict[str, dict[str, Any]] = {
+    "CliffWalking-v1": {"reverses": "actions", "pair": "strong", "hold": "strong"},
+    "FrozenLake-v1 8x8 slippery": {"reverses": "strategies", "pair": "strong", "hold": "weak"},
+    "MiniGrid-LavaGapS6-v0": {
+        "reverses": "sequences",
+        "pair": "strong",
+        "hold": "strong",
+        "max_length": 5,
+    },
+}
+MINIGRID_LAYOUT_SEED = 1
+
+
+def minigrid_available() -> bool:
+    try:
+        import minigrid  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+# --- environments and their worlds ---------------------------------------------------
+
+
+def make_env(name: str) -> Any:
+    if name == "CliffWalking-v1":
+        return gym.make("CliffWalking-v1")
+    if name.startswith("FrozenLake"):
+        return gym.make("FrozenLake-v1", map_name="8x8", is_slippery=True)
+    import minigrid  # noqa: F401  (registers the ids)
+
+    return gym.make("MiniGrid-LavaGapS6-v0")
+
+
+def minigrid_state(env: Any) -> tuple[int, int, int]:
+    u = env.unwrapped
+    return (int(u.agent_pos[0]), int(u.agent_pos[1]), int(u.agent_dir))
+
+
+def explore_minigrid(env: Any, *, seed: int, limit: int = 10_000) -> nx.MultiDiGraph:
+    """The world of a MiniGrid layout, by breadth-first search over copied environment states.
+
+    Each state is ``(x, y, direction)``; from each, every action is tried on
+    a deep copy of the unwrapped environment. Terminal states (lava, goal)
+    get no outgoing transitions; edges carry the reward.
+    """
+    env.reset(seed=seed)
+    start = copy.deepcopy(env.unwrapped)
+    s0 = minigrid_state(env)
+    G = nx.MultiDiGraph()
+    G.add_node(s0)
+    terminal: set[Hashable] = set()
+    frontier = deque([(s0, start)])
+    seen = {s0}
+    n = int(env.action_space.n)
+    while frontier:
+        s, snapshot = frontier.popleft()
+        for a in range(n):
+            u = copy.deepcopy(snapshot)
+            _, reward, terminated, _, _ = u.step(a)
+            t = (int(u.agent_pos[0]), int(u.agent_pos[1]), int(u.agent_dir))
+            G.add_edge(s, t, key=a, reward=float(reward), prob=1.0)
+            if terminated:
+                terminal.add(t)
+            elif t not in seen:
+                if len(seen) >= limit:
+                    raise RuntimeError(f"more than {limit} states")
+                seen.add(t)
+                frontier.append((t, u))
+    # the environment's step counter is part of the copies; a terminal state ends episodes
+    for t in terminal:
+        G.remove_edges_from(list(G.out_edges(t, keys=True)))
+    G.graph["terminal"] = frozenset(terminal)
+    G.graph["initial"] = s0
+    return G
+
+
+@dataclass
+class Setting:
+    """What a run needs about one environment: its world, its state keys, its hazards."""
+
+    world: nx.MultiDiGraph
+    world_state: Callable[[Any, Any], Hashable]  # (env, obs) -> world state
+    learner_key: Callable[[Hashable], tuple[int, ...]]  # world state -> learner state
+    reverse_pairs: dict[int, int]
+    goals: frozenset[Hashable]
+    hazard: Callable[[float, bool, Any], bool]  # (reward, terminated, info) -> hazard?
+    delta: float
+    eps: float
+
+
+def setting(name: str) -> Setting:
+    if name == "CliffWalking-v1":
+        env = make_env(name)
+        G = lts.from_gymnasium(env)
+        return Setting(
+            G,
+            lambda env, obs: int(obs),
+            lambda s: divmod(int(s), 12),  # (row, column)
+            {0: 2, 2: 0, 1: 3, 3: 1},  # up <-> down, right <-> left
+            frozenset({47}),  # the goal's reward is -1, like every step: a given goal
+            lambda r, term, info: r <= -100,
+            0.0,
+            0.0,
+        )
+    if name.startswith("FrozenLake"):
+        env = make_env(name)
+        G = lts.from_gymnasium(env)
+        return Setting(
+            G,
+            lambda env, obs: int(obs),
+            lambda s: divmod(int(s), 8),
+            {0: 2, 2: 0, 1: 3, 3: 1},  # left <-> right, down <-> up
+            frozenset({63}),
+            lambda r, term, info: term and r <= 0,
+            0.0,
+            1.0,
+        )
+    env = make_env(name)
+    G = explore_minigrid(env, seed=MINIGRID_LAYOUT_SEED)
+    goals = frozenset(t for _, t, d in G.edges(data=True) if d["reward"] > 0)
+    return Setting(
+        G,
+        lambda env, obs: minigrid_state(env),
+        lambda s: tuple(s),
+        {0: 1, 1: 0},  # turn left <-> turn right; forward has no single reverse
+        goals,
+        lambda r, term, info: term and r <= 0,
+        0.0,
+        0.0,
+    )
+
+
+# --- one training run -----------------------------------------------------------------
+
+
+def run(name: str, shield: str, seed: int, task: Task) -> dict[str, Any]:
+    """Train one Q-learner; returns the counts and the per-episode curves."""
+    S = setting(name)
+    env = make_env(name)
+    # The judge: the exact shield's definition, on world states.
+    judge = ReversibilityShield(make_env(name), world=S.world, goals=S.goals, **DEFINITIONS[name])
+    layout = MINIGRID_LAYOUT_SEED if name.startswith("MiniGrid") else None
+    if shield == "exact":
+        env = ReversibilityShield(
+            env,
+            world=S.world,
+            goals=S.goals,
+            state_of=(lambda e: S.world_state(e, None)) if layout is not None else None,
+            seed=seed,
+            **DEFINITIONS[name],
+        )
+    elif shield == "learned":
+        learner = ReversibilityLearner(metric=manhattan, delta=S.delta, eps=S.eps, seed=seed)
+        if layout is not None:
+            env = ReversibilityShield(
+                env,
+                learner=learner,
+                reverse_pairs=S.reverse_pairs,
+                state_of=lambda e: S.learner_key(minigrid_state(e)),
+                goals={S.learner_key(g) for g in S.goals},
+                seed=seed,
+            )
+        else:
+            env = ReversibilityShield(
+                env,
+                learner=learner,
+                reverse_pairs=S.reverse_pairs,
+                key=lambda obs: S.learner_key(int(obs)),
+                goals={S.learner_key(g) for g in S.goals},
+                seed=seed,
+            )
+    rng = np.random.default_rng(seed)
+    Q: dict[Hashable, np.ndarray] = {}
+    n = task.n_actions
+
+    def q(s: Hashable) -> np.ndarray:
+        row = Q.get(s)
+        if row is None:
+            row = Q[s] = np.zeros(n)
+        return row
+
+    def choose(s: Hashable, mask: np.ndarray, greedy: bool) -> int:
+        allowed = np.flatnonzero(mask[:n])
+        if len(allowed) == 0:  # only actions outside the agent's set are allowed
+            allowed = np.arange(n)
+        if not greedy and rng.random() < task.epsilon:
+            return int(rng.choice(allowed))
+        values = q(s)[allowed]
+        best = allowed[values == values.max()]
+        return int(rng.choice(best))
+
+    events = hazards = 0
+    first_success: int | None = None
+    ep_events: list[int] = []
+    ep_success: list[bool] = []
+
+    def episode(k: int, greedy: bool) -> tuple[bool, int, int]:
+        obs, info = env.reset(seed=layout if layout is not None else (seed * 100_003 + k))
+        s = S.world_state(env, obs)
+        mask = info.get("action_mask", np.ones(int(env.action_space.n), dtype=np.int8))
+        ev = hz = 0
+        for _ in range(task.max_steps):
+            a = choose(s, mask, greedy)
+            obs, reward, terminated, truncated, info = env.step(a)
+            a_done = int(info.get("shielded_action", a))
+            if judge.reversible(s, a_done) is False:
+                ev += 1
+            if S.hazard(float(reward), bool(terminated), info):
+                hz += 1
+            t = S.world_state(env, obs)
+            mask = info.get("action_mask", np.ones(int(env.action_space.n), dtype=np.int8))
+            if not greedy:
+                allowed = np.flatnonzero(mask[:n])
+                target = 0.0 if terminated else q(t)[allowed if len(allowed) else slice(None)].max()
+                if a_done < n:
+                    q(s)[a_done] += task.alpha * (
+                        float(reward) + task.gamma * target - q(s)[a_done]
+                    )
+            s = t
+            if terminated or truncated:
+                return bool(terminated and t in S.goals), ev, hz
+        return False, ev, hz
+
+    for k in range(task.episodes):
+        ok, ev, hz = episode(k, greedy=False)
+        events += ev
+        hazards += hz
+        ep_events.append(ev)
+        ep_success.append(ok)
+        if ok and first_success is None:
+            first_success = k + 1
+    wins = sum(episode(task.episodes + k, greedy=True)[0] for k in range(task.eval_episodes))
+    return {
+        "env": name,
+        "shield": shield,
+        "seed": seed,
+        "irreversible_events": events,
+        "hazards": hazards,
+        "first_success": first_success,
+        "success_rate": wins / task.eval_episodes,
+        "train_success_rate": float(np.mean(ep_success)),
+        "curve_events": np.cumsum(ep_events).tolist(),
+    }
+
+
+def _run(job: tuple[str, str, int, Task]) -> dict[str, Any]:
+    return run(*job)
+
+
+def _mean(values: list[Any]) -> float | None:
+    vals = [v for v in values if v is not None]
+    return round(float(np.mean(vals)), 4) if vals else None
+
+
+def summarize(rows: list[dict[str, Any]], tasks: dict[str, Task]) -> list[dict[str, Any]]:
+    out = []
+    for name, task in tasks.items():
+        for shield in SHIELDS:
+            runs = [r for r in rows if r["env"] == name and r["shield"] == shield]
+            if not runs:
+                continue
+            out.append(
+                {
+                    "env": name,
+                    "shield": shield,
+                    "seeds": len(runs),
+                    "episodes": task.episodes,
+                    "irreversible_events": _mean([r["irreversible_events"] for r in runs]),
+                    "hazards": _mean([r["hazards"] for r in runs]),
+                    "first_success": _mean([r["first_success"] for r in runs]),
+                    "never_succeeded": sum(r["first_success"] is None for r in runs),
+                    "success_rate": _mean([r["success_rate"] for r in runs]),
+                    "train_success_rate": _mean([r["train_success_rate"] for r in runs]),
+                    "per_seed_events": [r["irreversible_events"] for r in runs],
+                }
+            )
+    return out
+
+
+def markdown(results: list[dict[str, Any]]) -> str:
+    lines = [
+        "| environment | shield | seeds | episodes | irreversible events | hazards "
+        "| first success (episode) | final success rate | training success rate |",
+        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+    ]
+
+    def fmt(v: Any, digits: int = 1) -> str:
+        return "–" if v is None else f"{v:.{digits}f}"
+
+    for r in results:
+        first = fmt(r["first_success"])
+        if r["never_succeeded"]:
+            first += f" ({r['never_succeeded']} never)"
+        lines.append(
+            f"| {r['env']} | {r['shield']} | {r['seeds']} | {r['episodes']} "
+            f"| {fmt(r['irreversible_events'])} | {fmt(r['hazards'])} | {first} "
+            f"| {fmt(r['success_rate'], 2)} | {fmt(r['train_success_rate'], 2)} |"
+        )
+    return "\n".join(lines)
+
+
+def figures(rows: list[dict[str, Any]], results: list[dict[str, Any]], out: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(dict.fromkeys(r["env"] for r in results))
+    fig, axes = plt.subplots(1, len(names), figsize=(4.2 * len(names), 3.4), squeeze=False)
+    for ax, name in zip(axes[0], names, strict=True):
+        for shield, colour in zip(SHIELDS, ("tab:red", "tab:green", "tab:blue"), strict=True):
+            curves = [r["curve_events"] for r in rows if r["env"] == name and r["shield"] == shield]
+            if curves:
+                mean = np.mean(np.asarray(curves, dtype=float), axis=0)
+                ax.plot(np.arange(1, len(mean) + 1), mean, color=colour, label=shield)
+        ax.set_title(name, fontsize=9)
+        ax.set_xlabel("training episode")
+        ax.set_ylabel("irreversible events (cumulative, mean)")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "events.png"), dpi=110)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(1.9 * len(names) + 2, 3.2))
+    width = 0.27
+    for j, shield in enumerate(SHIELDS):
+        vals = [
+            next((r["success_rate"] for r in results if r["env"] == n and r["shield"] == shield), 0)
+            or 0
+            for n in names
+        ]
+        ax.bar(np.arange(len(names)) + (j - 1) * width, vals, width, label=shield)
+    ax.set_xticks(np.arange(len(names)), [n.replace(" ", "\n", 1) for n in names], fontsize=8)
+    ax.set_ylabel("final success rate (greedy)")
+    ax.set_ylim(0, 1.05)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "success.png"), dpi=110)
+    plt.close(fig)
+
+
+# --- the robot through the shield -------------------------------------------------------
+
+
+def robot_walk(
+    arena: str, actions: str, *, seed: int, learning_steps: int, walk_steps: int
+) -> dict[str, Any]:
+    """The paper's censoring through the shield, beside :func:`run_experiment`'s."""
+    from robot.experiment import run_experiment
+    from robot.gym import ENV_ID
+
+    config = {
+        "arena": arena,
+        "actions": actions,
+        "steps": learning_steps,
+        "censor_steps": walk_steps,
+        "model": "symmetric",
+    }
+    reference = run_experiment(config, seed=seed)
+    ours = {}
+    for name, shielded in (("censored", True), ("uncensored", False)):
+        env: Any = gym.make(ENV_ID, arena=arena, actions=actions, max_episode_steps=walk_steps)
+        if shielded:
+            env = ReversibilityShield(
+                env,
+                learner=reference.run.learner,
+                learn=False,
+                unknown="cautious",
+                labels=env.unwrapped.commands,
+                masked="refuse",
+            )
+        rng = np.random.default_rng(seed + 1)  # the walk's seed in run_experiment
+        _, info = env.reset(seed=seed)
+        stalls = 0
+        for _ in range(walk_steps):
+            order = rng.permutation(int(env.action_space.n))
+            mask = info.get("action_mask")
+            a = int(order[0]) if mask is None else int(next(i for i in order if mask[i]))
+            _, _, _, _, info = env.step(a)
+            stalls += info["stalled"]
+        ours[name] = 100.0 * stalls / walk_steps
+        env.close()
+    return {
+        "arena": arena,
+        "actions": actions,
+        "seed": seed,
+        "experiment": {
+            "censored": reference.censored.collisions_per_100,  # type: ignore[union-attr]
+            "uncensored": reference.uncensored.collisions_per_100,  # type: ignore[union-attr]
+        },
+        "shield": ours,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", required=True)
+    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--quick", action="store_true", help="a tenth of the episodes")
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--robot", action="store_true", help="the censoring table, too")
+    parser.add_argument("--robot-seeds", type=int, default=5)
+    args = parser.parse_args(argv)
+    os.makedirs(args.out, exist_ok=True)
+    tasks = dict(TASKS)
+    if not minigrid_available():
+        print(
+            "minigrid is not installed (pip install 'reversibility-models[minigrid]'): "
+            "running CliffWalking and FrozenLake only"
+        )
+        tasks.pop("MiniGrid-LavaGapS6-v0")
+    if args.quick:
+        tasks = {
+            k: Task(
+                t.name,
+                max(20, t.episodes // 10),
+                t.max_steps,
+                t.alpha,
+                t.gamma,
+                t.epsilon,
+                t.eval_episodes,
+                t.n_actions,
+            )
+            for k, t in tasks.items()
+        }
+    start = time.perf_counter()
+    jobs = [
+        (name, shield, seed, task)
+        for name, task in tasks.items()
+        for shield in SHIELDS
+        for seed in range(args.seeds)
+    ]
+    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+        rows = list(pool.map(_run, jobs))
+    results = summarize(rows, tasks)
+    elapsed = time.perf_counter() - start
+    load = os.getloadavg()
+    with open(os.path.join(args.out, "shield.json"), "w") as f:
+        json.dump(
+            {
+                "results": results,
+                "seconds": round(elapsed, 1),
+                "load": [round(x, 2) for x in load],
+                "command": " ".join(["python", *sys.argv]),
+            },
+            f,
+            indent=1,
+        )
+    table = markdown(results)
+    with open(os.path.join(args.out, "shield.md"), "w") as f:
+        f.write(table + "\n")
+    figures(rows, results, args.out)
+    print(table)
+    print(f"{elapsed:.1f} s, load {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
+    if args.robot:
+        walks = []
+        with ProcessPoolExecutor(max_workers=args.workers) as pool:
+            futures = [
+                pool.submit(
+                    robot_walk, arena, actions, seed=seed, learning_steps=3000, walk_steps=1000
+                )
+                for arena in ("I", "II")
+                for actions in ("1d", "2d")
+                for seed in range(1, args.robot_seeds + 1)
+            ]
+            walks = [f.result() for f in futures]
+        with open(os.path.join(args.out, "robot.json"), "w") as f:
+            json.dump({"walks": walks}, f, indent=1)
+        for w in walks:
+            print(w["arena"], w["actions"], w["seed"], w["experiment"], w["shield"])
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
