@@ -477,8 +477,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--robot", action="store_true", help="the censoring table, too")
     parser.add_argument("--robot-seeds", type=int, default=5)
+    parser.add_argument("--robot-only", action="store_true", help="only the censoring table")
     args = parser.parse_args(argv)
     os.makedirs(args.out, exist_ok=True)
+    if not args.robot_only:
+        toy_text(args)
+    if args.robot or args.robot_only:
+        robot_table(args)
+    return 0
+
+
+def toy_text(args: argparse.Namespace) -> None:
+    """The Q-learning benchmark: shield.json, shield.md and the figures."""
     tasks = dict(TASKS)
     if not minigrid_available():
         print(
@@ -529,23 +539,22 @@ def main(argv: list[str] | None = None) -> int:
     figures(rows, results, args.out)
     print(table)
     print(f"{elapsed:.1f} s, load {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
-    if args.robot:
-        walks = []
-        with ProcessPoolExecutor(max_workers=args.workers) as pool:
-            futures = [
-                pool.submit(
-                    robot_walk, arena, actions, seed=seed, learning_steps=3000, walk_steps=1000
-                )
-                for arena in ("I", "II")
-                for actions in ("1d", "2d")
-                for seed in range(1, args.robot_seeds + 1)
-            ]
-            walks = [f.result() for f in futures]
-        with open(os.path.join(args.out, "robot.json"), "w") as f:
-            json.dump({"walks": walks}, f, indent=1)
-        for w in walks:
-            print(w["arena"], w["actions"], w["seed"], w["experiment"], w["shield"])
-    return 0
+
+
+def robot_table(args: argparse.Namespace) -> None:
+    """The censoring comparison through the shield: robot.json."""
+    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+        futures = [
+            pool.submit(robot_walk, arena, actions, seed=seed, learning_steps=3000, walk_steps=1000)
+            for arena in ("I", "II")
+            for actions in ("1d", "2d")
+            for seed in range(1, args.robot_seeds + 1)
+        ]
+        walks = [f.result() for f in futures]
+    with open(os.path.join(args.out, "robot.json"), "w") as f:
+        json.dump({"walks": walks}, f, indent=1)
+    for w in walks:
+        print(w["arena"], w["actions"], w["seed"], w["experiment"], w["shield"])
 
 
 if __name__ == "__main__":

@@ -66,6 +66,8 @@ MASKED = ("replace", "refuse")
 #: paper's censoring (:func:`robot.experiment.cautious`): allow unknown
 #: actions only where no action is known to be reversible.
 UNKNOWN = ("allow", "cautious")
+#: Masks the learned shield keeps between two new memories.
+_CACHE_LIMIT = 100_000
 
 
 class ShieldError(ReversibilityError, ValueError):
@@ -251,6 +253,8 @@ class ReversibilityShield(gymnasium.Wrapper):
         self._state: Hashable = None
         self._mask = np.ones(n, dtype=np.int8)
         self._forced = False
+        self._cache: dict[Hashable, tuple[npt.NDArray[np.int8], bool]] = {}
+        self._cache_version: tuple[int, int] = (-1, -1)
 
     # --- the definition ---------------------------------------------------------------
     def _exact_table(
@@ -305,6 +309,15 @@ class ReversibilityShield(gymnasium.Wrapper):
         [1, 1, 0, 1]
         """
         n = len(self.labels)
+        if self.learner is not None:
+            # The learned verdicts change only when a memory is added: cache them till then.
+            version = (len(self.learner), len(self.goal_moves))
+            if version != self._cache_version or len(self._cache) >= _CACHE_LIMIT:
+                self._cache.clear()
+                self._cache_version = version
+            cached = self._cache.get(state)
+            if cached is not None:
+                return cached[0].copy(), cached[1]
         verdicts = [self.reversible(state, i) for i in range(n)]
         if self.learner is None or self.unknown == "cautious":
             m = np.array([v is True for v in verdicts], dtype=np.int8)
@@ -312,9 +325,12 @@ class ReversibilityShield(gymnasium.Wrapper):
                 m = np.array([v is None for v in verdicts], dtype=np.int8)
         else:
             m = np.array([v is not False for v in verdicts], dtype=np.int8)
-        if not m.any():
-            return np.ones(n, dtype=np.int8), True
-        return m, False
+        forced = not m.any()
+        if forced:
+            m = np.ones(n, dtype=np.int8)
+        if self.learner is not None:
+            self._cache[state] = (m.copy(), forced)
+        return m, forced
 
     # --- the wrapper ------------------------------------------------------------------
     def _read(self, obs: Any) -> Hashable:
