@@ -248,3 +248,17 @@ def test_learned_shield_cuts_falls_of_a_random_agent() -> None:
 
     blind, learned = falls(False), falls(True)
     assert learned <= 10 < blind  # at most one fall per cell above the cliff
+
+
+def test_the_docs_page_examples_run() -> None:
+    import re
+    from pathlib import Path
+
+    page = Path(__file__).resolve().parents[2] / "docs" / "safe-exploration.md"
+    blocks = re.findall(r"```python\n(.*?)```", page.read_text(encoding="utf-8"), re.S)
+    assert len(blocks) == 2
+    namespace: dict = {}
+    for block in blocks:
+        exec(block, namespace)
+    assert namespace["info"]["action_mask"].tolist() == [1, 1, 1, 1]
+    assert namespace["frame"].ndim == 3
