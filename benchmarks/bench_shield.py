@@ -553,8 +553,25 @@ def robot_table(args: argparse.Namespace) -> None:
         walks = [f.result() for f in futures]
     with open(os.path.join(args.out, "robot.json"), "w") as f:
         json.dump({"walks": walks}, f, indent=1)
-    for w in walks:
-        print(w["arena"], w["actions"], w["seed"], w["experiment"], w["shield"])
+    lines = [
+        "| arena | actions | censored (experiment) | censored (shield) "
+        "| uncensored (experiment) | uncensored (wrapper) |",
+        "| --- | --- | ---: | ---: | ---: | ---: |",
+    ]
+    for arena in ("I", "II"):
+        for actions in ("1d", "2d"):
+            ws = [w for w in walks if w["arena"] == arena and w["actions"] == actions]
+            cells = [
+                np.mean([w[source][walk] for w in ws])
+                for walk in ("censored", "uncensored")
+                for source in ("experiment", "shield")
+            ]
+            lines.append(
+                f"| {arena} | {actions.upper()} | " + " | ".join(f"{c:.2f}" for c in cells) + " |"
+            )
+    with open(os.path.join(args.out, "robot.md"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    print("\n".join(lines))
 
 
 if __name__ == "__main__":
