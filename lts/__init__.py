@@ -26,15 +26,24 @@ from lts.core import (
     pre,
     transitions,
 )
-from lts.errors import LtsError, LtsFormatError, ReversibilityError
+from lts.errors import (
+    BudgetExceeded,
+    LtsError,
+    LtsFormatError,
+    LtsTypeError,
+    ReversibilityError,
+)
 from lts.gym import from_gymnasium
 from lts.labels import Path
-from lts.paths import loops, path_closure, post_sequence
+from lts.paths import DEFAULT_PATH_BUDGET, loops, path_closure, post_sequence
 
 __all__ = [
+    "DEFAULT_PATH_BUDGET",
+    "BudgetExceeded",
     "CompiledLTS",
     "LtsError",
     "LtsFormatError",
+    "LtsTypeError",
     "Path",
     "ReversibilityError",
     "actions",

@@ -25,7 +25,13 @@ open are written down in ``docs/interchange.md``):
 - every state number, the initial state's included, lies in
   ``0..n_states-1``, and the header's transition count equals the number of
   transition lines; a transition repeated on several lines is kept once and
-  the repeats are counted (``duplicates``).
+  the repeats are counted (``duplicates``);
+- a header may declare states that no transition touches (isolated states),
+  but at most ``max_isolated`` of them (default :data:`DEFAULT_MAX_ISOLATED`):
+  reading costs memory in proportion to the transitions, not to the declared
+  count, so a 22-byte ``des (0, 0, 2147483647)`` is an error, not 2³¹ states;
+- the header line is at most :data:`HEADER_LIMIT` bytes, so an endless input
+  such as ``/dev/zero`` is refused after one read.
 
 Reading is a fast vectorised pass (numpy over the whole file, one chunk at a
 time) that only *recognises* valid input; on any doubt it hands over to the
@@ -47,14 +53,25 @@ import networkx as nx
 import numpy as np
 import numpy.typing as npt
 
+from lts._validate import require_count, require_path
 from lts.compiled import CompiledLTS
 from lts.core import check_world
-from lts.errors import LtsError, LtsFormatError
+from lts.errors import LtsError, LtsFormatError, LtsTypeError
 
-__all__ = ["read_aut", "write_aut"]
+__all__ = ["DEFAULT_MAX_ISOLATED", "HEADER_LIMIT", "MAX_STATES", "read_aut", "write_aut"]
 
 #: The largest state count the compiled form can index (its arrays are int32).
 MAX_STATES = int(np.iinfo(np.int32).max)
+#: The default of ``read_aut(max_isolated=...)``: how many declared states no
+#: transition may touch. Each costs a node (about 400 bytes in a networkx
+#: graph), so 2^16 of them stay within some 30 MB.
+DEFAULT_MAX_ISOLATED = 1 << 16
+#: The longest header line read, in bytes; the first read of an input is this
+#: long, so an input without a line break is refused after one read.
+HEADER_LIMIT = 1 << 12
+#: The most digits a number of the file may have: more would exceed any count
+#: the reader can hold (and ``int()`` refuses over 4300 digits).
+_MAX_DIGITS = 18
 
 _BOM = b"\xef\xbb\xbf"
 _HEADER = re.compile(
@@ -68,6 +85,8 @@ _TRANSITION = re.compile(
     rb'(?:"([^\r\n]*)"|([^",\r\n \t](?:[^",\r\n]*[^",\r\n \t])?))'
     rb"[ \t]*,[ \t]*(\d+)[ \t]*\)[ \t]*\r?"
 )
+# A prefix of a header line, for refusing a too long one that starts well.
+_HEADER_START = re.compile(rb"[ \t]*des[ \t]*\([ \t\d,]*")
 # Labels written without quotes: identifiers, as VLTS writes "i" and "MIRQ2".
 _BARE_LABEL = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
@@ -93,22 +112,52 @@ class _Parsed(NamedTuple):
 
 
 def _read_bytes(source: Any) -> bytes:
+    """All of ``source``, refusing at the first read an input whose header is not one."""
     if isinstance(source, str | os.PathLike):
-        with open(source, "rb") as f:
-            return f.read()
+        with open(require_path(source, "the .aut path"), "rb") as f:
+            return _read_checked(f.read)
     read = getattr(source, "read", None)
-    if read is None:
-        raise LtsError(
+    if not callable(read):
+        raise LtsTypeError(
             f"expected a path or a file object to read .aut from, got {type(source).__name__}"
         )
-    data = read()
+    return _read_checked(read)
+
+
+def _as_bytes(data: Any) -> bytes:
     if isinstance(data, str):
         # A lone surrogate (from surrogateescape) becomes bytes that are not
         # UTF-8, which the parsers then report at their line.
         return data.encode("utf-8", "surrogatepass")
     if isinstance(data, bytes | bytearray | memoryview):
         return bytes(data)
-    raise LtsError(f"reading the file object gave {type(data).__name__}, expected str or bytes")
+    raise LtsTypeError(f"reading the file object gave {type(data).__name__}, expected str or bytes")
+
+
+def _read_checked(read: Any) -> bytes:
+    # The header is read and checked first, so that an endless or huge input
+    # with no header (/dev/zero, a binary file) costs one small read.
+    head, ended = b"", False
+    while b"\n" not in head and len(head) < HEADER_LIMIT:
+        piece = _as_bytes(read(HEADER_LIMIT - len(head)))
+        if not piece:
+            ended = True
+            break
+        head += piece
+    first = head[len(_BOM) :] if head.startswith(_BOM) else head
+    newline = first.find(b"\n")
+    line = first if newline < 0 else first[:newline]
+    if newline < 0 and not ended:
+        if _HEADER_START.fullmatch(line) is None:
+            raise _Diagnosis(line, 1).header()
+        raise LtsFormatError(
+            f"the header line is longer than {HEADER_LIMIT} bytes; "
+            "expected 'des (initial, n_transitions, n_states)'",
+            line=1,
+        )
+    if _HEADER.fullmatch(line) is None:
+        raise _Diagnosis(line, 1).header()
+    return head if ended else head + _as_bytes(read())
 
 
 def _show(text: bytes, limit: int = 40) -> str:
@@ -216,6 +265,15 @@ def _parse_header(data: bytes) -> _Header:
     match = _HEADER.fullmatch(line)
     if match is None:
         raise _Diagnosis(line, 1).header()
+    for name, digits in zip(
+        ("initial state", "number of transitions", "number of states"), match.groups(), strict=True
+    ):
+        if len(digits) > _MAX_DIGITS:
+            raise LtsFormatError(
+                f"the {name} {_show(digits)} has {len(digits)} digits, more than any count "
+                f"this reader holds ({_MAX_DIGITS})",
+                line=1,
+            )
     initial, n_transitions, n_states = (int(g) for g in match.groups())
     if n_states > MAX_STATES:
         raise LtsFormatError(
@@ -250,9 +308,10 @@ def _body(data: bytes, header: _Header) -> tuple[int, int]:
     return start, end
 
 
-def _out_of_range(which: str, state: int, header: _Header, number: int) -> LtsFormatError:
+def _out_of_range(which: str, state: bytes, header: _Header, number: int) -> LtsFormatError:
     return LtsFormatError(
-        f"the {which} state {state} is out of range: the header declares "
+        f"the {which} state {state.decode('ascii') if len(state) <= 40 else _show(state)} "
+        "is out of range: the header declares "
         f"{header.n_states} states, numbered 0..{header.n_states - 1}",
         line=number,
     )
@@ -279,11 +338,14 @@ def _parse_slow(data: bytes, header: _Header) -> _Parsed:
         match = _TRANSITION.fullmatch(line)
         if match is None:
             raise _Diagnosis(line, number).transition()
-        s, t = int(match[1]), int(match[4])
+        # A number of more digits is out of range whatever the header says
+        # (and int() refuses over 4300 digits).
+        s = int(match[1]) if len(match[1]) <= _MAX_DIGITS else header.n_states
+        t = int(match[4]) if len(match[4]) <= _MAX_DIGITS else header.n_states
         if s >= header.n_states:
-            raise _out_of_range("source", s, header, number)
+            raise _out_of_range("source", match[1], header, number)
         if t >= header.n_states:
-            raise _out_of_range("target", t, header, number)
+            raise _out_of_range("target", match[4], header, number)
         if k >= header.n_transitions:
             raise LtsFormatError(
                 f"a transition beyond the {header.n_transitions} the header declares",
@@ -636,35 +698,60 @@ def _graph(C: CompiledLTS) -> nx.MultiDiGraph:
 
 def _check_tau(tau: Any) -> frozenset[str]:
     if isinstance(tau, str | bytes):
-        raise LtsError(
+        raise LtsTypeError(
             f"tau must be a collection of labels such as ('i', 'tau'), got the string {tau!r}"
         )
     try:
         labels = frozenset(tau)
     except TypeError as err:
-        raise LtsError(f"tau must be a collection of labels, got {tau!r}") from err
+        raise LtsTypeError(f"tau must be a collection of labels, got {tau!r}") from err
     for label in labels:
         if not isinstance(label, str):
-            raise LtsError(f"tau must hold label strings, got {label!r}")
+            raise LtsTypeError(f"tau must hold label strings, got {label!r}")
     return labels
 
 
+def _check_isolated(parsed: _Parsed, header: _Header, max_isolated: int) -> None:
+    """Refuse, before building anything per state, too many states no transition touches."""
+    if header.n_states - 2 * len(parsed.src) - 1 <= max_isolated:
+        return  # not even every state being touched once would exceed it
+    touched = np.union1d(parsed.src, parsed.dst)
+    count = len(touched) + int(not np.isin(header.initial, touched))
+    isolated = header.n_states - count
+    if isolated > max_isolated:
+        raise LtsFormatError(
+            f"the header declares {header.n_states} states but the transitions touch only "
+            f"{count} (the initial state included): {isolated} isolated states, more than "
+            f"max_isolated={max_isolated}; reading them would cost memory for each, so pass "
+            "a larger max_isolated= if the file really means them",
+            line=1,
+        )
+
+
 @overload
 def read_aut(
-    source: Source, *, tau: Iterable[str] = ..., compiled: Literal[False] = ...
+    source: Source,
+    *,
+    tau: Iterable[str] = ...,
+    compiled: Literal[False] = ...,
+    max_isolated: int = ...,
 ) -> nx.MultiDiGraph: ...
 @overload
 def read_aut(
-    source: Source, *, tau: Iterable[str] = ..., compiled: Literal[True]
+    source: Source, *, tau: Iterable[str] = ..., compiled: Literal[True], max_isolated: int = ...
 ) -> CompiledLTS: ...
 @overload
 def read_aut(
-    source: Source, *, tau: Iterable[str] = ..., compiled: bool = ...
+    source: Source, *, tau: Iterable[str] = ..., compiled: bool = ..., max_isolated: int = ...
 ) -> nx.MultiDiGraph | CompiledLTS: ...
 
 
 def read_aut(
-    source: Source, *, tau: Iterable[str] = ("i", "tau"), compiled: bool = False
+    source: Source,
+    *,
+    tau: Iterable[str] = ("i", "tau"),
+    compiled: bool = False,
+    max_isolated: int = DEFAULT_MAX_ISOLATED,
 ) -> nx.MultiDiGraph | CompiledLTS:
     """Read a world from an Aldebaran ``.aut`` file.
 
@@ -678,6 +765,12 @@ def read_aut(
     compiled : bool, default False
         Return a :class:`~lts.CompiledLTS` without building a networkx graph:
         the fast path for large files.
+    max_isolated : int, default :data:`DEFAULT_MAX_ISOLATED`
+        How many of the declared states may be touched by no transition
+        (the initial state counts as touched). Reading costs memory per
+        state, so this bound keeps the cost in proportion to the file's
+        transitions: ``des (0, 0, 2147483647)`` is refused at once instead
+        of building 2³¹ states.
 
     Returns
     -------
@@ -692,16 +785,22 @@ def read_aut(
     ------
     LtsFormatError
         On any malformed input, with ``line`` set to the 1-based line number
-        and a message saying what was expected there.
+        and a message saying what was expected there; also for more than
+        ``max_isolated`` isolated states or a header line longer than
+        :data:`HEADER_LIMIT` bytes (such as ``/dev/zero``'s).
+    LtsTypeError
+        If ``source``, ``tau``, ``compiled`` or ``max_isolated`` is not of an
+        accepted type (``None`` for the source, a string for ``tau``).
     LtsError
-        If ``source`` or ``tau`` is not of an accepted kind.
+        If the path is empty or ``max_isolated`` negative.
     OSError
         If the file cannot be opened.
 
     Notes
     -----
     ``O(m)`` for ``m`` transition lines, in vectorised passes over the bytes
-    (plus sorting, which is linear for files sorted by source). Any line the
+    (plus sorting, which is linear for files sorted by source); memory
+    ``O(m + max_isolated)`` beyond the file's bytes. Any line the
     vectorised pass does not recognise sends the whole file to a line-by-line
     parser, which raises at the first bad line. The format's choices are in
     the module docstring and in ``docs/interchange.md``.
@@ -726,11 +825,15 @@ def read_aut(
     lts.errors.LtsFormatError: line 2: the target state 2 is out of range: ...
     """
     labels = _check_tau(tau)
+    if not isinstance(compiled, bool):
+        raise LtsTypeError(f"compiled must be True or False, got {compiled!r}")
+    isolated = require_count(max_isolated, "max_isolated")
     data = _read_bytes(source)
     header = _parse_header(data)
     parsed = _parse_fast(data, header)
     if parsed is None:
         parsed = _parse_slow(data, header)
+    _check_isolated(parsed, header, isolated)
     C = _compiled(parsed, header, labels)
     return C if compiled else _graph(C)
 
@@ -771,9 +874,14 @@ def write_aut(
 
     Raises
     ------
+    LtsTypeError
+        If ``G`` is not a world or ``target`` neither a path nor a file
+        object with a ``write`` method (``None``).
     LtsError
         If there is no initial state, it is not a state of ``G``, a label
         holds a line break, or two labels print alike.
+    OSError
+        If the file cannot be opened for writing.
 
     Notes
     -----
@@ -802,6 +910,12 @@ def write_aut(
     (1,press,0)
     (1,"unplug(now)",2)
     """
+    if isinstance(target, str | os.PathLike):
+        require_path(target, "the .aut path")
+    elif not callable(getattr(target, "write", None)):
+        raise LtsTypeError(
+            f"expected a path or a file object to write .aut to, got {type(target).__name__}"
+        )
     if isinstance(G, CompiledLTS):
         states: list[Hashable] = list(G.states)
         names = G.actions

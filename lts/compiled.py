@@ -17,12 +17,16 @@ import networkx as nx
 import numpy as np
 import numpy.typing as npt
 
+from lts._validate import require_count, require_hashable, require_index, require_index_array
 from lts.core import check_world
-from lts.errors import LtsError
+from lts.errors import LtsError, LtsTypeError
 
 __all__ = ["CompiledLTS", "compile"]
 
 IntArray = npt.NDArray[np.int32]
+
+#: The largest index the ``int32`` arrays hold.
+_MAX_INDEX = int(np.iinfo(np.int32).max)
 
 
 def _dedup_sorted(
@@ -153,22 +157,70 @@ class CompiledLTS:
     ) -> CompiledLTS:
         """Build from index arrays; states default to ``0..n_states-1``.
 
+        Parameters
+        ----------
+        n_states : int
+            The number of states, at most ``2**31 - 1`` (the arrays are ``int32``).
+        src, act, dst : sequence or array of int
+            The transitions ``(src[e], act[e], dst[e])``, equally long. Each
+            index is checked against its range *before* the conversion to
+            ``int32``; floats (even ``1.0``), booleans and other non-integer
+            values are refused, never truncated or wrapped.
+        states, actions : sequence, optional
+            The labels; by default ``0..n_states-1`` and ``0..max(act)``.
+        graph : dict, optional
+            Graph attributes (``initial``, ...).
+
+        Raises
+        ------
+        LtsTypeError
+            If an argument has the wrong type (a float index, ``None``).
+        LtsError
+            If an index is out of range, the arrays differ in length, or
+            the labels do not match the counts.
+
         Examples
         --------
         >>> C = CompiledLTS.from_arrays(3, [0, 1, 0], [0, 0, 0], [1, 2, 1], actions=["a"])
         >>> C.n_transitions, C.duplicates
         (2, 1)
+        >>> CompiledLTS.from_arrays(2, [2**32], [0], [1])
+        Traceback (most recent call last):
+        ...
+        lts.errors.LtsError: source index out of range 0..1: 4294967296
         """
-        st: Sequence[Hashable] = range(n_states) if states is None else states
-        if len(st) != n_states:
-            raise LtsError(f"{len(st)} state labels for {n_states} states")
+        n = require_count(n_states, "n_states")
+        if n > _MAX_INDEX:
+            raise LtsError(f"n_states={n} is more than the {_MAX_INDEX} states int32 arrays index")
+        for name, labels in (("states", states), ("actions", actions)):
+            if labels is not None and (
+                isinstance(labels, str | bytes) or not isinstance(labels, Sequence)
+            ):
+                raise LtsTypeError(
+                    f"{name} must be a sequence of labels, got {type(labels).__name__}"
+                )
+        if graph is not None and not isinstance(graph, dict):
+            raise LtsTypeError(f"graph must be a dict, got {type(graph).__name__}")
+        st: Sequence[Hashable] = range(n) if states is None else states
+        if len(st) != n:
+            raise LtsError(f"{len(st)} state labels for {n} states")
+        s_idx = require_index_array(src, n, "source")
+        t_idx = require_index_array(dst, n, "target")
+        a_idx = require_index_array(
+            act, _MAX_INDEX + 1 if actions is None else len(actions), "action"
+        )
+        if not (len(s_idx) == len(a_idx) == len(t_idx)):
+            raise LtsError(
+                f"src, act and dst must have equal lengths, got {len(s_idx)}, "
+                f"{len(a_idx)} and {len(t_idx)}"
+            )
         acts = actions
         if acts is None:
-            k = int(np.max(act)) + 1 if len(act) else 0
-            acts = list(range(k))
-        return cls(
-            list(st), list(acts), np.asarray(src), np.asarray(act), np.asarray(dst), graph=graph
-        )
+            acts = range(int(a_idx.max()) + 1 if len(a_idx) else 0)
+        for given, what in ((states, "state"), (actions, "action")):
+            for label in given or ():
+                require_hashable(label, what)
+        return cls(list(st), list(acts), s_idx, a_idx, t_idx, graph=graph)
 
     @property
     def n_states(self) -> int:
@@ -202,7 +254,23 @@ class CompiledLTS:
         )
 
     def state_index(self, s: Hashable) -> int:
-        """The index of state ``s``; raises :class:`~lts.LtsError` if absent."""
+        """The index of state ``s``.
+
+        Raises
+        ------
+        LtsTypeError
+            If ``s`` is unhashable (no state can be).
+        LtsError
+            If ``s`` is not a state of the world.
+
+        Examples
+        --------
+        >>> import lts
+        >>> C = lts.compile(lts.from_transitions([("x", "a", "y")]))
+        >>> C.state_index("y")
+        1
+        """
+        require_hashable(s, "state")
         if self._state_index is None:
             self._state_index = {x: i for i, x in enumerate(self.states)}
         try:
@@ -211,7 +279,23 @@ class CompiledLTS:
             raise LtsError(f"state {s!r} is not a state of the world") from None
 
     def action_index(self, a: Hashable) -> int:
-        """The index of action ``a``; raises :class:`~lts.LtsError` if absent."""
+        """The index of action ``a``.
+
+        Raises
+        ------
+        LtsTypeError
+            If ``a`` is unhashable.
+        LtsError
+            If ``a`` is not an action of the world.
+
+        Examples
+        --------
+        >>> import lts
+        >>> C = lts.compile(lts.from_transitions([("x", "a", "y"), ("y", "b", "x")]))
+        >>> C.action_index("b")
+        1
+        """
+        require_hashable(a, "action")
         if self._action_index is None:
             self._action_index = {x: i for i, x in enumerate(self.actions)}
         try:
@@ -219,12 +303,15 @@ class CompiledLTS:
         except KeyError:
             raise LtsError(f"action {a!r} is not an action of the world") from None
 
-    def _check_index(self, i: int, bound: int, what: str) -> None:
-        if not 0 <= i < bound:
-            raise LtsError(f"{what} index {i} out of range 0..{bound - 1}")
-
     def post(self, i: int, j: int) -> IntArray:
         """Target indices of the transitions ``(i, j, ·)``, sorted.
+
+        Raises
+        ------
+        LtsTypeError
+            If ``i`` or ``j`` is not an integer (``0.5``, ``True``).
+        LtsError
+            If ``i`` or ``j`` is out of range.
 
         Examples
         --------
@@ -233,8 +320,8 @@ class CompiledLTS:
         >>> [C.states[t] for t in C.post(C.state_index("x"), C.action_index("a"))]
         ['x', 'y']
         """
-        self._check_index(i, self.n_states, "state")
-        self._check_index(j, self.n_actions, "action")
+        i = require_index(i, self.n_states, "state")
+        j = require_index(j, self.n_actions, "action")
         lo, hi = int(self.out_ptr[i]), int(self.out_ptr[i + 1])
         acts = self.act[lo:hi]
         a, b = np.searchsorted(acts, j, "left"), np.searchsorted(acts, j, "right")
@@ -243,6 +330,11 @@ class CompiledLTS:
     def pre(self, i: int, j: int) -> IntArray:
         """Source indices of the transitions ``(·, j, i)``, sorted.
 
+        Raises
+        ------
+        LtsTypeError, LtsError
+            As for :meth:`post`.
+
         Examples
         --------
         >>> import lts
@@ -250,8 +342,8 @@ class CompiledLTS:
         >>> [C.states[u] for u in C.pre(C.state_index(2), C.action_index("a"))]
         [0, 1]
         """
-        self._check_index(i, self.n_states, "state")
-        self._check_index(j, self.n_actions, "action")
+        i = require_index(i, self.n_states, "state")
+        j = require_index(j, self.n_actions, "action")
         lo, hi = int(self.in_ptr[i]), int(self.in_ptr[i + 1])
         acts = self.in_act[lo:hi]
         a, b = np.searchsorted(acts, j, "left"), np.searchsorted(acts, j, "right")

@@ -13,7 +13,8 @@ from typing import Any
 
 import networkx as nx
 
-from lts.errors import LtsError
+from lts._validate import require_hashable, require_state
+from lts.errors import LtsError, LtsTypeError
 from lts.labels import Path
 
 __all__ = [
@@ -28,11 +29,10 @@ __all__ = [
 ]
 
 
-def _check_hashable(value: Any, what: str) -> None:
-    try:
-        hash(value)
-    except TypeError as err:
-        raise LtsError(f"{what} {value!r} is not hashable; states and actions must be") from err
+def _iterable(value: Any, what: str) -> Iterable[Any]:
+    if isinstance(value, str | bytes) or not isinstance(value, Iterable):
+        raise LtsTypeError(f"{what} must be an iterable, got {type(value).__name__}")
+    return value
 
 
 def check_world(G: Any) -> nx.MultiDiGraph:
@@ -54,8 +54,9 @@ def check_world(G: Any) -> nx.MultiDiGraph:
 
     Raises
     ------
-    LtsError
-        If ``G`` is not a :class:`networkx.MultiDiGraph`.
+    LtsTypeError
+        If ``G`` is not a :class:`networkx.MultiDiGraph` (also a
+        :class:`TypeError` and a :class:`~lts.LtsError`).
 
     Examples
     --------
@@ -63,10 +64,10 @@ def check_world(G: Any) -> nx.MultiDiGraph:
     >>> check_world(nx.DiGraph())
     Traceback (most recent call last):
     ...
-    lts.errors.LtsError: a world must be a networkx.MultiDiGraph ... got DiGraph
+    lts.errors.LtsTypeError: a world must be a networkx.MultiDiGraph ... got DiGraph
     """
     if not isinstance(G, nx.MultiDiGraph):
-        raise LtsError(
+        raise LtsTypeError(
             "a world must be a networkx.MultiDiGraph with actions as edge keys, "
             f"got {type(G).__name__}"
         )
@@ -93,8 +94,11 @@ def from_transitions(
 
     Raises
     ------
+    LtsTypeError
+        If ``transitions`` or ``states`` is not an iterable, or a state or an
+        action is unhashable.
     LtsError
-        If an item is not a triple, or a state or an action is unhashable.
+        If an item is not a triple.
 
     Examples
     --------
@@ -103,19 +107,19 @@ def from_transitions(
     ([0, 1, 2], [(0, 1, 'a'), (1, 0, 'b')])
     """
     G = nx.MultiDiGraph()
-    for s in states:
-        _check_hashable(s, "state")
+    for s in _iterable(states, "states"):
+        require_hashable(s, "state")
         G.add_node(s)
-    for i, item in enumerate(transitions):
+    for i, item in enumerate(_iterable(transitions, "transitions")):
         try:
             s, a, t = item
         except (TypeError, ValueError) as err:
             raise LtsError(
                 f"transition #{i} is {item!r}, expected a (source, action, target) triple"
             ) from err
-        _check_hashable(s, "state")
-        _check_hashable(a, "action")
-        _check_hashable(t, "state")
+        require_hashable(s, "state")
+        require_hashable(a, "action")
+        require_hashable(t, "state")
         if not G.has_edge(s, t, key=a):
             G.add_edge(s, t, key=a)
     return G
@@ -133,12 +137,6 @@ def transitions(G: nx.MultiDiGraph) -> Iterator[tuple[Any, Any, Any]]:
     check_world(G)
     for s, t, a in G.edges(keys=True):
         yield s, a, t
-
-
-def _check_state(G: nx.MultiDiGraph, s: Any) -> None:
-    _check_hashable(s, "state")
-    if s not in G:
-        raise LtsError(f"state {s!r} is not a state of the world")
 
 
 def post(G: nx.MultiDiGraph, s: Any, a: Any) -> set[Any]:
@@ -161,8 +159,8 @@ def post(G: nx.MultiDiGraph, s: Any, a: Any) -> set[Any]:
     [1, 2]
     """
     check_world(G)
-    _check_state(G, s)
-    _check_hashable(a, "action")
+    require_state(G, s)
+    require_hashable(a, "action")
     if isinstance(a, Path):
         current = {s}
         for b in a:
@@ -181,8 +179,8 @@ def pre(G: nx.MultiDiGraph, s: Any, a: Any) -> set[Any]:
     ([0, 1], [1])
     """
     check_world(G)
-    _check_state(G, s)
-    _check_hashable(a, "action")
+    require_state(G, s)
+    require_hashable(a, "action")
     return {u for u, keys in G.pred[s].items() if a in keys}
 
 
@@ -196,7 +194,7 @@ def enabled(G: nx.MultiDiGraph, s: Any) -> set[Any]:
     ['a', 'b']
     """
     check_world(G)
-    _check_state(G, s)
+    require_state(G, s)
     return {a for keys in G.succ[s].values() for a in keys}
 
 

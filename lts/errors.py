@@ -3,12 +3,21 @@
 Every package raises a narrow subclass of :class:`ReversibilityError`, so a
 caller can catch everything the library raises with one ``except`` clause.
 The root lives here, in the lowest layer, because every other package
-depends on :mod:`lts`.
+depends on :mod:`lts`. A wrong *type* raises a class that is also a
+:class:`TypeError` (:class:`LtsTypeError`), a wrong value one that is also a
+:class:`ValueError` (:class:`LtsError`), and work that would run past its
+budget :class:`BudgetExceeded`.
 """
 
 from __future__ import annotations
 
-__all__ = ["LtsError", "LtsFormatError", "ReversibilityError"]
+__all__ = [
+    "BudgetExceeded",
+    "LtsError",
+    "LtsFormatError",
+    "LtsTypeError",
+    "ReversibilityError",
+]
 
 
 class ReversibilityError(Exception):
@@ -20,6 +29,23 @@ class LtsError(ReversibilityError, ValueError):
 
     Subclasses :class:`ValueError` as well, so code that already catches
     ``ValueError`` for bad arguments keeps working.
+    """
+
+
+class LtsTypeError(LtsError, TypeError):
+    """A value of the wrong type: an unhashable state, a float index, ``None`` for a file.
+
+    Both a :class:`LtsError` (so ``except LtsError`` still catches it) and a
+    :class:`TypeError`.
+
+    Examples
+    --------
+    >>> import lts
+    >>> try:
+    ...     lts.from_transitions(None)
+    ... except TypeError as err:
+    ...     print(type(err).__name__, isinstance(err, lts.ReversibilityError))
+    LtsTypeError True
     """
 
 
@@ -46,3 +72,31 @@ class LtsFormatError(LtsError):
         self.line = line
         self.message = message
         super().__init__(f"line {line}: {message}" if line is not None else message)
+
+
+class BudgetExceeded(ReversibilityError):
+    """A bounded enumeration reached its budget before it finished.
+
+    Raised by :func:`lts.path_closure` and :func:`lts.loops` (whose output
+    can grow exponentially with ``max_length``) instead of running on; the
+    message says which budget and how to raise it.
+
+    Attributes
+    ----------
+    budget : int
+        The budget that ran out.
+
+    Examples
+    --------
+    >>> import lts
+    >>> G = lts.from_transitions([(0, "a", 0), (0, "b", 0)])
+    >>> try:
+    ...     lts.path_closure(G, 30, budget=1000)
+    ... except lts.BudgetExceeded as err:
+    ...     print(err.budget)
+    1000
+    """
+
+    def __init__(self, message: str, *, budget: int) -> None:
+        super().__init__(message)
+        self.budget = budget

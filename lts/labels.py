@@ -10,6 +10,8 @@ from __future__ import annotations
 from collections.abc import Iterable
 from typing import Any
 
+from lts.errors import LtsTypeError
+
 __all__ = ["Path"]
 
 
@@ -22,7 +24,13 @@ class Path(tuple[Any, ...]):
     Parameters
     ----------
     actions : iterable
-        The actions in the order they are executed.
+        The actions in the order they are executed; each must be hashable.
+
+    Raises
+    ------
+    LtsTypeError
+        If ``actions`` is not an iterable (``Path(None)``, ``Path(3)``) or
+        holds an unhashable action.
 
     Examples
     --------
@@ -41,13 +49,23 @@ class Path(tuple[Any, ...]):
     __slots__ = ()
 
     def __new__(cls, actions: Iterable[Any] = ()) -> Path:
-        return super().__new__(cls, tuple(actions))
+        try:
+            items = tuple(actions)
+        except TypeError as err:
+            raise LtsTypeError(
+                f"a Path is made from an iterable of actions, got {type(actions).__name__}"
+            ) from err
+        try:
+            hash(items)
+        except TypeError as err:
+            raise LtsTypeError(f"the actions of a Path must be hashable, got {items!r}") from err
+        return super().__new__(cls, items)
 
     def __repr__(self) -> str:
         return f"Path({tuple(self)!r})"
 
     def __add__(self, other: Any) -> Path:
-        return Path(tuple(self) + tuple(other))
+        return Path((*self, *Path(other)))
 
     def __hash__(self) -> int:
         # A path is never equal to a plain tuple (that is one action), so its
