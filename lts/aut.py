@@ -713,8 +713,8 @@ def _check_tau(tau: Any) -> frozenset[str]:
 
 def _check_isolated(parsed: _Parsed, header: _Header, max_isolated: int) -> None:
     """Refuse, before building anything per state, too many states no transition touches."""
-    if header.n_states - 2 * len(parsed.src) - 1 <= max_isolated:
-        return  # not even every state being touched once would exceed it
+    if header.n_states - 1 <= max_isolated:
+        return  # even no transition at all would leave few enough
     touched = np.union1d(parsed.src, parsed.dst)
     count = len(touched) + int(not np.isin(header.initial, touched))
     isolated = header.n_states - count
@@ -875,8 +875,8 @@ def write_aut(
     Raises
     ------
     LtsTypeError
-        If ``G`` is not a world or ``target`` neither a path nor a file
-        object with a ``write`` method (``None``).
+        If ``G`` is not a world, ``target`` neither a path nor a file
+        object with a ``write`` method (``None``), or ``initial`` unhashable.
     LtsError
         If there is no initial state, it is not a state of ``G``, a label
         holds a line break, or two labels print alike.
@@ -934,10 +934,12 @@ def write_aut(
                 "the world has no initial state: pass initial= or set G.graph['initial']"
             )
     try:
-        known = initial in set(states)
-    except TypeError:  # an unhashable value is no state
-        known = False
-    if not known:
+        hash(initial)
+    except TypeError as err:
+        raise LtsTypeError(
+            f"the initial state {initial!r} is unhashable, so it is not a state of the world"
+        ) from err
+    if initial not in set(states):
         raise LtsError(f"the initial state {initial!r} is not a state of the world")
     numbering: dict[Hashable, int] = {}
     if _is_state_range(states) and type(initial) is int and initial == 0:

@@ -134,9 +134,9 @@ def transitions(G: nx.MultiDiGraph) -> Iterator[tuple[Any, Any, Any]]:
     >>> sorted(transitions(G))
     [(0, 'a', 1), (1, 'b', 0)]
     """
+    # Checked now, not when the iteration starts (as a generator would).
     check_world(G)
-    for s, t, a in G.edges(keys=True):
-        yield s, a, t
+    return ((s, a, t) for s, t, a in G.edges(keys=True))
 
 
 def post(G: nx.MultiDiGraph, s: Any, a: Any) -> set[Any]:

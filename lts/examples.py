@@ -10,8 +10,9 @@ from collections.abc import Callable
 
 import networkx as nx
 
+from lts._validate import require_count
 from lts.core import from_transitions
-from lts.errors import LtsError
+from lts.errors import LtsError, LtsTypeError
 
 __all__ = [
     "EXAMPLES",
@@ -78,6 +79,11 @@ def wheel_line(length: int = 4, *, step: int = 100) -> nx.MultiDiGraph:
     >>> G.number_of_edges()
     4
     """
+    length = require_count(length, "length", minimum=1)
+    if isinstance(step, bool) or not isinstance(step, int):
+        raise LtsTypeError(f"step={step!r} must be a non-zero integer, got {type(step).__name__}")
+    if step == 0:
+        raise LtsError("step=0 must be a non-zero integer")
     ts = []
     for i in range(length):
         x, y = (i * step, i * step), ((i + 1) * step, (i + 1) * step)
@@ -119,7 +125,9 @@ def pushing_corridor(length: int = 5) -> nx.MultiDiGraph:
     >>> sorted(post(G, (1, 0, 2), "back"))
     [(0, 0, 2)]
     """
-    if isinstance(length, bool) or not isinstance(length, int) or length < 3:
+    if isinstance(length, bool) or not isinstance(length, int):
+        raise LtsTypeError(f"length={length!r} must be an integer of at least 3")
+    if length < 3:
         raise LtsError(f"length={length!r} must be an integer of at least 3")
     cells = range(length)
     states = [(x, lane, o) for o in cells for lane in (0, 1) for x in cells if (x, lane) != (o, 0)]
@@ -177,6 +185,8 @@ def sokoban(level: str = SOKOBAN_LEVEL) -> nx.MultiDiGraph:
     ------
     LtsError
         If the level does not have exactly one player and one box.
+    LtsTypeError
+        If ``level`` is not a string.
 
     Examples
     --------
@@ -186,6 +196,8 @@ def sokoban(level: str = SOKOBAN_LEVEL) -> nx.MultiDiGraph:
     >>> G.number_of_nodes(), len(G.graph["goal"])
     (132, 11)
     """
+    if not isinstance(level, str):
+        raise LtsTypeError(f"level must be a string, got {type(level).__name__}")
     floor: set[tuple[int, int]] = set()
     goals: set[tuple[int, int]] = set()
     players, boxes = [], []

@@ -21,7 +21,8 @@ from typing import Any
 import networkx as nx
 import numpy as np
 
-from lts.errors import LtsError
+from lts._validate import require_finite, require_hashable, require_number
+from lts.errors import LtsError, LtsTypeError
 
 __all__ = ["from_gymnasium"]
 
@@ -31,7 +32,7 @@ def _items(table: Any, what: str) -> Iterable[tuple[Any, Any]]:
         return table.items()
     if isinstance(table, Sequence) and not isinstance(table, str | bytes):
         return enumerate(table)
-    raise LtsError(f"expected {what} as a mapping or a sequence, got {type(table).__name__}")
+    raise LtsTypeError(f"expected {what} as a mapping or a sequence, got {type(table).__name__}")
 
 
 def _state(value: Any) -> Hashable:
@@ -52,9 +53,12 @@ def _table(env_or_P: Any, env_kwargs: Mapping[str, Any] | None) -> tuple[Any, An
                 f"making the environment {env_or_P!r} needs gymnasium installed; "
                 "pass an environment object or a P table instead"
             ) from err
+        if env_kwargs is not None and not isinstance(env_kwargs, Mapping):
+            raise LtsTypeError(f"env_kwargs must be a mapping, got {type(env_kwargs).__name__}")
         try:
             env_or_P = gymnasium.make(env_or_P, **dict(env_kwargs or {}))
-        except gymnasium.error.Error as err:
+        except (gymnasium.error.Error, TypeError, ValueError) as err:
+            # An unknown id, or keyword arguments the environment refuses.
             raise LtsError(f"gymnasium cannot make {env_or_P!r}: {err}") from err
     elif env_kwargs:
         raise LtsError("env_kwargs is only for an environment id such as 'FrozenLake-v1'")
@@ -63,7 +67,7 @@ def _table(env_or_P: Any, env_kwargs: Mapping[str, Any] | None) -> tuple[Any, An
     env = getattr(env_or_P, "unwrapped", env_or_P)
     P = getattr(env, "P", None)
     if P is None:
-        raise LtsError(
+        raise LtsTypeError(
             f"expected an environment with a transition table P (toy text), "
             f"an environment id or a P table, got {type(env_or_P).__name__}"
         )
@@ -74,7 +78,12 @@ def _initial(env: Any, states: set[Hashable]) -> dict[Hashable, float]:
     distribution = getattr(env, "initial_state_distrib", None)
     if distribution is None:
         return {}
-    probs = np.asarray(distribution, dtype=float).ravel()
+    try:
+        probs = np.asarray(distribution, dtype=float).ravel()
+    except (TypeError, ValueError) as err:
+        raise LtsError(
+            f"the environment's initial_state_distrib is not an array of probabilities: {err}"
+        ) from err
     return {i: float(p) for i, p in enumerate(probs) if p > 0 and i in states}
 
 
@@ -115,8 +124,14 @@ def from_gymnasium(
     ------
     LtsError
         If the table is malformed: an outcome that is not a 4-tuple, a
-        probability outside ``[0, 1]``, a next state that is not a state of
-        the table, or a pair whose probabilities do not sum to 1.
+        probability outside ``[0, 1]``, a reward that is not finite, a next
+        state that is not a state of the table, or a pair whose
+        probabilities do not sum to 1; or if gymnasium cannot make the
+        environment.
+    LtsTypeError
+        If a value has the wrong type: a table that is neither a mapping
+        nor a sequence, an unhashable state or action, a probability or a
+        reward that is not a real number, ``env_kwargs`` not a mapping.
 
     Notes
     -----
@@ -140,15 +155,18 @@ def from_gymnasium(
     ([1], 0)
     """
     P, env = _table(env_or_P, env_kwargs)
-    rows = [(_state(s), actions) for s, actions in _items(P, "the P table")]
+    rows = [
+        (require_hashable(_state(s), "state"), actions) for s, actions in _items(P, "the P table")
+    ]
     states = {s for s, _ in rows}
     outcomes: list[tuple[Hashable, Hashable, Hashable, float, float]] = []
     terminal: set[Hashable] = set()
     for s, actions in rows:
         for a, listed in _items(actions, f"P[{s!r}]"):
+            require_hashable(a, "action")
             total = 0.0
-            if not isinstance(listed, Sequence):
-                raise LtsError(
+            if not isinstance(listed, Sequence) or isinstance(listed, str | bytes):
+                raise LtsTypeError(
                     f"P[{s!r}][{a!r}] is {type(listed).__name__}, expected a list of outcomes"
                 )
             for outcome in listed:
@@ -159,7 +177,13 @@ def from_gymnasium(
                         f"P[{s!r}][{a!r}] holds {outcome!r}, expected a tuple "
                         "(prob, next_state, reward, terminated)"
                     ) from err
-                prob, t = float(prob), _state(t)
+                prob = require_number(prob, f"the probability in P[{s!r}][{a!r}]")
+                t = require_hashable(_state(t), f"the next state in P[{s!r}][{a!r}]")
+                reward = require_finite(reward, f"the reward in P[{s!r}][{a!r}]")
+                if not isinstance(terminated, bool | np.bool_ | int | np.integer):
+                    raise LtsTypeError(
+                        f"P[{s!r}][{a!r}] gives terminated={terminated!r}, expected a bool"
+                    )
                 if not 0.0 <= prob <= 1.0:
                     raise LtsError(f"P[{s!r}][{a!r}] gives probability {prob!r}, not in [0, 1]")
                 if t not in states:
@@ -168,7 +192,7 @@ def from_gymnasium(
                     )
                 total += prob
                 if prob > 0.0:
-                    outcomes.append((s, a, t, prob, float(reward)))
+                    outcomes.append((s, a, t, prob, reward))
                     if terminated:
                         terminal.add(t)
             if listed and not math.isclose(total, 1.0, abs_tol=1e-9):
@@ -189,7 +213,7 @@ def from_gymnasium(
     distribution = _initial(env, states) if env is not None else {}
     G.graph["initial_distribution"] = distribution
     if initial is not None:
-        if initial not in states:
+        if require_hashable(initial, "initial state") not in states:
             raise LtsError(f"the initial state {initial!r} is not a state of the table")
         G.graph["initial"] = initial
     elif len(distribution) == 1:

@@ -157,16 +157,19 @@ def _distances(C: CompiledLTS, metric: Any) -> _Distances | None:
         return _Distances(metric, None)
     if type(metric) not in (Manhattan, WeightedManhattan):
         return None
-    # The reference converts each state with np.asarray(x, dtype=float) and
-    # rejects anything that is not a flat numeric tuple; stacking all states
+    # The reference accepts flat tuples of real numbers only (not None, not
+    # strings) and rejects anything else; stacking all states
     # the same way and requiring a 2-D result accepts exactly those worlds
     # (ragged, nested or non-numeric states fall back and raise there).
     if not all(isinstance(x, tuple) for x in C.states):
         return None
     try:
-        V = np.asarray(C.states, dtype=float)
+        V = np.asarray(C.states)  # no dtype=float, which takes None for NaN
     except (TypeError, ValueError):
         return None
+    if V.dtype.kind not in "biuf":
+        return None
+    V = V.astype(float)
     if V.ndim != 2 or len(V) != C.n_states:
         return None
     if type(metric) is WeightedManhattan and V.shape[1] != len(metric.weights):

@@ -95,3 +95,50 @@ class TestLabels:
         G = lts.from_transitions([(0, "", 1), (1, ("ab", "cd"), 0), (0, ((1, 2),), 0)])
         H = lts.compile(G).to_graph()
         assert set(lts.transitions(H)) == set(lts.transitions(G))
+
+
+class TestFromArraysRefusesSilentCasts:
+    """Issue 15, item 4: no index wraps, truncates or changes sign on the way to int32."""
+
+    @pytest.mark.parametrize(
+        ("src", "reported"),
+        [([2**32], "4294967296"), ([2**31], "2147483648"), ([2**70], "1180591620717411303424")],
+    )
+    def test_out_of_range_indices_are_reported_as_given(self, src, reported):
+        with pytest.raises(lts.LtsError, match=f"source index out of range 0..1: {reported}"):
+            lts.CompiledLTS.from_arrays(2, src, [0], [1])
+
+    @pytest.mark.parametrize("bad", [[0.5], [1.0], np.array([1.0]), [True], ["1"], [None]])
+    def test_non_integer_indices_are_type_errors(self, bad):
+        with pytest.raises(lts.LtsTypeError):
+            lts.CompiledLTS.from_arrays(2, bad, [0], [1])
+
+    def test_integer_arrays_of_any_width_are_accepted_in_range(self):
+        for dtype in (np.int8, np.uint16, np.int64, np.uint64):
+            C = lts.CompiledLTS.from_arrays(
+                3, np.array([0, 1], dtype=dtype), np.array([0, 0], dtype=dtype), [1, 2]
+            )
+            assert C.src.tolist() == [0, 1] and C.dst.tolist() == [1, 2]
+            assert C.src.dtype == np.int32
+
+    def test_empty_arrays(self):
+        C = lts.CompiledLTS.from_arrays(2, [], [], [])
+        assert (C.n_states, C.n_transitions, C.n_actions) == (2, 0, 0)
+
+
+class TestQueriesRefuseBadIndices:
+    C = lts.compile(lts.from_transitions([(0, "a", 1), (1, "b", 0)]))
+
+    @pytest.mark.parametrize("method", ["post", "pre"])
+    def test_a_float_state_is_a_type_error(self, method):
+        with pytest.raises(lts.LtsTypeError, match=r"state index 0\.5 is float"):
+            getattr(self.C, method)(0.5, 0)
+
+    def test_numpy_integers_are_indices(self):
+        assert self.C.post(np.int64(0), np.int32(0)).tolist() == [1]
+
+    def test_unhashable_labels_are_type_errors(self):
+        with pytest.raises(lts.LtsTypeError, match="not hashable"):
+            self.C.state_index([0])
+        with pytest.raises(lts.LtsTypeError, match="not hashable"):
+            self.C.action_index({"a": 1})

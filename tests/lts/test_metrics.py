@@ -72,3 +72,150 @@ class TestWeighted:
         X, Y = np.array([[1, 2, 3], [0, 0, 0]]), np.array([[3, 2, 1], [1, 1, 1]])
         d = weighted_manhattan([1, 1, 1])
         assert d.batch(X, Y).tolist() == manhattan.batch(X, Y).tolist()
+
+
+# --------------------------------------------------------------------------
+# batch agrees with the scalar metric exactly (issue 15, item 4)
+
+HASHABLES = st.recursive(
+    st.none()
+    | st.booleans()
+    | st.integers()
+    | st.sampled_from([0, 1, 2**53, 2**53 + 1, -0.0, 0.5, math.inf, math.nan])
+    | st.floats(allow_nan=True)
+    | st.text(max_size=3)
+    | st.sampled_from(["0", "a", "ab", "ab\x00", "1", "1.0"])
+    | st.binary(max_size=2),
+    lambda inner: st.tuples(inner) | st.tuples(inner, inner) | st.frozensets(inner, max_size=2),
+    max_leaves=6,
+)
+
+
+@st.composite
+def state_pairs(draw):
+    """Two equally long lists of states, the second often reusing the first's."""
+    X = draw(st.lists(HASHABLES, max_size=6))
+    Y = [x if draw(st.booleans()) else draw(HASHABLES) for x in X]
+    return X, Y
+
+
+class TestBatchAgreesWithScalar:
+    @pytest.mark.parametrize(
+        ("x", "y"),
+        [
+            ((0, "a"), ("0", "a")),
+            ("ab", "ab\x00"),
+            ((2**53, 0.5), (2**53 + 1, 0.5)),
+            ((1, "a"), (1.0, "a")),
+        ],
+    )
+    def test_the_cases_of_the_issue(self, x, y) -> None:
+        assert discrete.batch([x], [y]).tolist() == [discrete(x, y)]
+        assert discrete.batch([x, y], [y, x]).tolist() == [discrete(x, y), discrete(y, x)]
+
+    @given(state_pairs())
+    def test_discrete_on_mixed_values(self, pair) -> None:
+        X, Y = pair
+        assert discrete.batch(X, Y).tolist() == [discrete(x, y) for x, y in zip(X, Y, strict=True)]
+        assert discrete.batch(X, X).tolist() == [0.0] * len(X)  # one object is one state
+
+    @given(
+        st.sampled_from([np.int8, np.int64, np.uint32, np.float64, np.bool_]),
+        st.lists(st.tuples(st.integers(-3, 3), st.integers(-3, 3)), min_size=1, max_size=5),
+        st.lists(st.tuples(st.integers(-3, 3), st.integers(-3, 3)), min_size=1, max_size=5),
+    )
+    def test_discrete_on_arrays_compares_rows_as_tuples(self, dtype, xs, ys) -> None:
+        k = min(len(xs), len(ys))
+        X, Y = np.array(xs[:k]).astype(dtype), np.array(ys[:k]).astype(dtype)
+        expected = [discrete(tuple(x), tuple(y)) for x, y in zip(X, Y, strict=True)]
+        assert discrete.batch(X, Y).tolist() == expected
+        assert discrete.batch(X[:, 0], Y[:, 0]).tolist() == [
+            discrete(x, y) for x, y in zip(X[:, 0], Y[:, 0], strict=True)
+        ]
+
+    @given(
+        st.lists(
+            st.tuples(
+                st.tuples(st.integers(-9, 9) | st.floats(allow_nan=True), st.integers(0, 2**60)),
+                st.tuples(st.integers(-9, 9) | st.floats(allow_nan=True), st.integers(0, 2**60)),
+            ),
+            max_size=5,
+        )
+    )
+    def test_manhattan_on_mixed_numbers(self, pairs) -> None:
+        X, Y = [x for x, _ in pairs], [y for _, y in pairs]
+        expected = [manhattan(x, y) for x, y in pairs]
+        got = manhattan.batch(
+            np.array(X, dtype=float).reshape(-1, 2), np.array(Y, dtype=float).reshape(-1, 2)
+        )
+        np.testing.assert_array_equal(got, expected)
+        if pairs:
+            np.testing.assert_array_equal(manhattan.batch(X, Y), expected)
+
+
+class TestNonNumericCoordinates:
+    @pytest.mark.parametrize("bad", [None, "1", b"1", 1j, object()])
+    def test_manhattan_refuses_them_with_a_type_error(self, bad) -> None:
+        for call in (
+            lambda: manhattan((bad, 0), (0, 0)),
+            lambda: manhattan.batch([(bad, 0)], [(0, 0)]),
+            lambda: weighted_manhattan([1, 1])((0, bad), (0, 0)),
+        ):
+            with pytest.raises(lts.LtsTypeError, match="not a numeric tuple"):
+                call()
+
+    def test_none_is_not_nan_for_the_bulk_classification_either(self) -> None:
+        import reversibility as rv
+
+        G = lts.from_transitions([((None, 0), "a", (1, 0)), ((1, 0), "b", (None, 0))])
+        for classify in (rv.classify, rv.classify_reference):
+            with pytest.raises(lts.LtsTypeError):
+                classify(G, metric=manhattan, eps=1)
+
+    def test_big_integers_and_infinities_are_numbers(self) -> None:
+        assert manhattan((2**70, 0), (2**70, 1)) == 1.0
+        assert manhattan((math.inf, 0), (0, 0)) == math.inf
+
+
+# --------------------------------------------------------------------------
+# NaN states: one node is one state (docs/theory.md)
+
+NAN_A, NAN_B = float("nan"), float("nan")  # two objects: two states of a world
+
+
+class TestNaNStates:
+    def test_a_nan_state_is_at_distance_zero_from_itself_only(self) -> None:
+        assert discrete(NAN_A, NAN_A) == 0.0
+        assert discrete(NAN_A, NAN_B) == math.inf
+        assert discrete.batch([NAN_A, NAN_A], [NAN_A, NAN_B]).tolist() == [0.0, math.inf]
+
+    def test_the_issue_world(self) -> None:
+        import reversibility as rv
+
+        G = lts.from_transitions([(NAN_A, "a", 1), (1, "b", NAN_A)])
+        assert rv.classify(G) == rv.classify_reference(G) == {(NAN_A, "a"): True, (1, "b"): True}
+
+    @given(
+        lts.strategies.worlds(states=st.sampled_from([NAN_A, NAN_B, 0, 1]), max_transitions=8),
+        st.sampled_from(["strong", "weak"]),
+        st.sampled_from(["strong", "weak"]),
+    )
+    def test_classify_agrees_with_the_reference(self, G, pair, hold) -> None:
+        import reversibility as rv
+
+        assert rv.classify(G, pair=pair, hold=hold) == rv.classify_reference(
+            G, pair=pair, hold=hold
+        )
+
+    @given(
+        lts.strategies.vector_worlds(
+            coordinates=st.sampled_from([0, 1, math.nan, math.inf]), max_transitions=8
+        ),
+        st.sampled_from([0.0, 1.0, math.inf]),
+        st.sampled_from([0.0, math.inf]),
+    )
+    def test_nan_coordinates_agree_under_manhattan(self, G, eps, eps_prime) -> None:
+        import reversibility as rv
+
+        options = {"metric": manhattan, "eps": eps, "eps_prime": eps_prime}
+        assert rv.classify(G, **options) == rv.classify_reference(G, **options)

@@ -1,0 +1,403 @@
+"""Every public function of ``lts`` refuses bad values with the project's errors.
+
+The sweep enumerates ``__all__`` of ``lts`` and of each of its submodules
+(and the public methods of the classes they export), so a new public
+function without a case here fails :func:`test_every_public_callable_has_a_case`.
+Each case calls a function with one bad value and names the kind of error
+expected:
+
+* ``TYPE``: a :class:`~lts.ReversibilityError` that is also a :class:`TypeError`;
+* ``VALUE``: a :class:`~lts.ReversibilityError` that is also a :class:`ValueError`;
+* ``BUDGET``: a :class:`~lts.BudgetExceeded`.
+"""
+
+from __future__ import annotations
+
+import inspect
+import io
+import math
+import types
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import networkx as nx
+import numpy as np
+import pytest
+from hypothesis import strategies as st
+from hypothesis.errors import InvalidArgument
+
+import lts
+import lts.aut
+import lts.compiled
+import lts.core
+import lts.errors
+import lts.examples
+import lts.gym
+import lts.labels
+import lts.metrics
+import lts.paths
+import lts.strategies
+from lts import CompiledLTS, Path
+from lts.metrics import discrete, manhattan, weighted_manhattan
+
+MODULES = [
+    lts,
+    lts.aut,
+    lts.compiled,
+    lts.core,
+    lts.errors,
+    lts.examples,
+    lts.gym,
+    lts.labels,
+    lts.metrics,
+    lts.paths,
+    lts.strategies,
+]
+
+TYPE, VALUE, BUDGET, HYPOTHESIS = "type", "value", "budget", "hypothesis"
+
+G = lts.from_transitions([(0, "a", 1), (1, "b", 0)])
+C = lts.compile(G)
+TWO_LOOPS = lts.from_transitions([(0, "a", 0), (0, "b", 0)])
+AUT = "des (0, 1, 2)\n(0, a, 1)\n"
+NAN = math.nan
+
+
+class _ReadsInts:
+    def read(self, size: int = -1) -> int:
+        return 7
+
+
+def _read(**options: Any) -> Any:
+    return lts.read_aut(io.StringIO(AUT), **options)
+
+
+# Public callables that take no value that could be bad, with the reason.
+NO_BAD_VALUES = {
+    "lts.examples.door": "takes no parameters",
+    "lts.examples.slippery_ledge": "takes no parameters",
+    "lts.compiled.CompiledLTS.pairs": "takes no parameters",
+    "lts.compiled.CompiledLTS.to_graph": "takes no parameters",
+    "lts.metrics.Discrete": "takes no parameters",
+    "lts.metrics.Manhattan": "takes no parameters",
+    "lts.metrics.Metric": "the abstract base of the metrics (NotImplementedError by convention)",
+    "lts.metrics.Metric.batch": "the abstract base's loop; subclasses are swept",
+}
+
+# name -> list of (description, call, kind)
+CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
+    # lts.core
+    "lts.core.actions": [("None", lambda: lts.actions(None), TYPE)],
+    "lts.core.check_world": [
+        ("None", lambda: lts.check_world(None), TYPE),
+        ("a DiGraph", lambda: lts.check_world(nx.DiGraph()), TYPE),
+    ],
+    "lts.core.enabled": [
+        ("None world", lambda: lts.enabled(None, 0), TYPE),
+        ("unhashable state", lambda: lts.enabled(G, [0]), TYPE),
+        ("unknown state", lambda: lts.enabled(G, 9), VALUE),
+    ],
+    "lts.core.from_transitions": [
+        ("None", lambda: lts.from_transitions(None), TYPE),
+        ("an int", lambda: lts.from_transitions(5), TYPE),
+        ("a pair", lambda: lts.from_transitions([(0, "a")]), VALUE),
+        ("unhashable state", lambda: lts.from_transitions([([0], "a", 1)]), TYPE),
+        ("unhashable action", lambda: lts.from_transitions([(0, {}, 1)]), TYPE),
+        ("states=None", lambda: lts.from_transitions([], states=None), TYPE),
+        ("unhashable extra state", lambda: lts.from_transitions([], states=[[1]]), TYPE),
+    ],
+    "lts.core.is_deterministic": [("None", lambda: lts.is_deterministic(None), TYPE)],
+    "lts.core.post": [
+        ("None world", lambda: lts.post(None, 0, "a"), TYPE),
+        ("unknown state", lambda: lts.post(G, 9, "a"), VALUE),
+        ("unhashable state", lambda: lts.post(G, [0], "a"), TYPE),
+        ("unhashable action", lambda: lts.post(G, 0, ["a"]), TYPE),
+    ],
+    "lts.core.pre": [
+        ("None world", lambda: lts.pre(None, 0, "a"), TYPE),
+        ("unknown state", lambda: lts.pre(G, 9, "a"), VALUE),
+        ("unhashable action", lambda: lts.pre(G, 0, ["a"]), TYPE),
+    ],
+    "lts.core.transitions": [("None", lambda: lts.transitions(None), TYPE)],
+    # lts.compiled
+    "lts.compiled.compile": [
+        ("None", lambda: lts.compile(None), TYPE),
+        ("a DiGraph", lambda: lts.compile(nx.DiGraph()), TYPE),
+    ],
+    "lts.compiled.CompiledLTS": [],  # the constructor: see test_the_constructor_validates
+    "lts.compiled.CompiledLTS.from_arrays": [
+        ("2**32 wraps to 0", lambda: CompiledLTS.from_arrays(2, [2**32], [0], [1]), VALUE),
+        ("2**31 wraps negative", lambda: CompiledLTS.from_arrays(2, [0], [0], [2**31]), VALUE),
+        ("beyond int64", lambda: CompiledLTS.from_arrays(2, [2**70], [0], [1]), VALUE),
+        ("negative", lambda: CompiledLTS.from_arrays(2, [-1], [0], [1]), VALUE),
+        ("float index", lambda: CompiledLTS.from_arrays(2, [0.5], [0], [1]), TYPE),
+        ("integral float", lambda: CompiledLTS.from_arrays(2, [1.0], [0], [1]), TYPE),
+        ("bool index", lambda: CompiledLTS.from_arrays(2, [True], [0], [1]), TYPE),
+        ("string index", lambda: CompiledLTS.from_arrays(2, ["0"], [0], [1]), TYPE),
+        ("None array", lambda: CompiledLTS.from_arrays(2, None, [0], [1]), TYPE),
+        ("2-D array", lambda: CompiledLTS.from_arrays(2, [[0]], [[0]], [[1]]), VALUE),
+        ("unequal lengths", lambda: CompiledLTS.from_arrays(2, [0], [0], [1, 1]), VALUE),
+        ("float n_states", lambda: CompiledLTS.from_arrays(2.0, [0], [0], [1]), TYPE),
+        ("negative n_states", lambda: CompiledLTS.from_arrays(-1, [], [], []), VALUE),
+        ("n_states 2**31", lambda: CompiledLTS.from_arrays(2**31, [], [], []), VALUE),
+        ("too few labels", lambda: CompiledLTS.from_arrays(2, [0], [0], [1], states=["x"]), VALUE),
+        (
+            "unhashable labels",
+            lambda: CompiledLTS.from_arrays(2, [0], [0], [1], states=[[0], [1]]),
+            TYPE,
+        ),
+        ("action beyond actions", lambda: C.from_arrays(2, [0], [1], [1], actions=["a"]), VALUE),
+        ("states a string", lambda: C.from_arrays(2, [0], [0], [1], states="xy"), TYPE),
+    ],
+    "lts.compiled.CompiledLTS.state_index": [
+        ("unhashable", lambda: C.state_index([0]), TYPE),
+        ("unknown", lambda: C.state_index(9), VALUE),
+    ],
+    "lts.compiled.CompiledLTS.action_index": [
+        ("unhashable", lambda: C.action_index({}), TYPE),
+        ("unknown", lambda: C.action_index("zz"), VALUE),
+    ],
+    "lts.compiled.CompiledLTS.post": [
+        ("float state", lambda: C.post(0.5, 0), TYPE),
+        ("bool action", lambda: C.post(0, True), TYPE),
+        ("string state", lambda: C.post("0", 0), TYPE),
+        ("state out of range", lambda: C.post(9, 0), VALUE),
+        ("negative state", lambda: C.post(-1, 0), VALUE),
+    ],
+    "lts.compiled.CompiledLTS.pre": [
+        ("float state", lambda: C.pre(0.5, 0), TYPE),
+        ("action out of range", lambda: C.pre(0, 7), VALUE),
+    ],
+    # lts.aut
+    "lts.aut.read_aut": [
+        ("None", lambda: lts.read_aut(None), TYPE),
+        ("an int", lambda: lts.read_aut(5), TYPE),
+        ("read() gives an int", lambda: lts.read_aut(_ReadsInts()), TYPE),
+        ("empty path", lambda: lts.read_aut(""), VALUE),
+        ("NUL in path", lambda: lts.read_aut("a\x00b"), VALUE),
+        ("garbage", lambda: lts.read_aut(io.StringIO("garbage")), VALUE),
+        ("2**31-1 states", lambda: lts.read_aut(io.BytesIO(b"des (0, 0, 2147483647)")), VALUE),
+        ("zeros", lambda: lts.read_aut(io.BytesIO(bytes(1 << 16))), VALUE),
+        ("tau a string", lambda: _read(tau="i"), TYPE),
+        ("tau of ints", lambda: _read(tau=[1]), TYPE),
+        ("tau None", lambda: _read(tau=None), TYPE),
+        ("compiled a string", lambda: _read(compiled="yes"), TYPE),
+        ("max_isolated negative", lambda: _read(max_isolated=-1), VALUE),
+        ("max_isolated float", lambda: _read(max_isolated=1.5), TYPE),
+    ],
+    "lts.aut.write_aut": [
+        ("target None", lambda: lts.write_aut(G, None, initial=0), TYPE),
+        ("target an int", lambda: lts.write_aut(G, 3, initial=0), TYPE),
+        ("empty path", lambda: lts.write_aut(G, "", initial=0), VALUE),
+        ("world None", lambda: lts.write_aut(None, io.StringIO()), TYPE),
+        ("no initial state", lambda: lts.write_aut(G, io.StringIO()), VALUE),
+        ("unknown initial", lambda: lts.write_aut(G, io.StringIO(), initial=9), VALUE),
+        ("unhashable initial", lambda: lts.write_aut(G, io.StringIO(), initial=[0]), TYPE),
+        (
+            "label with a line break",
+            lambda: lts.write_aut(lts.from_transitions([(0, "a\nb", 0)]), io.StringIO(), initial=0),
+            VALUE,
+        ),
+    ],
+    # lts.gym
+    "lts.gym.from_gymnasium": [
+        ("an int", lambda: lts.from_gymnasium(42), TYPE),
+        ("None", lambda: lts.from_gymnasium(None), TYPE),
+        ("outcomes an int", lambda: lts.from_gymnasium({0: {0: 7}}), TYPE),
+        ("outcomes a string", lambda: lts.from_gymnasium({0: {0: "abcd"}}), TYPE),
+        ("a pair outcome", lambda: lts.from_gymnasium({0: {0: [(1.0, 0)]}}), VALUE),
+        ("prob a string", lambda: lts.from_gymnasium({0: {0: [("x", 0, 0.0, False)]}}), TYPE),
+        ("prob None", lambda: lts.from_gymnasium({0: {0: [(None, 0, 0.0, False)]}}), TYPE),
+        ("prob NaN", lambda: lts.from_gymnasium({0: {0: [(NAN, 0, 0.0, False)]}}), VALUE),
+        ("reward None", lambda: lts.from_gymnasium({0: {0: [(1.0, 0, None, False)]}}), TYPE),
+        ("reward NaN", lambda: lts.from_gymnasium({0: {0: [(1.0, 0, NAN, False)]}}), VALUE),
+        ("unhashable next", lambda: lts.from_gymnasium([{0: [(1.0, [0], 0.0, False)]}]), TYPE),
+        ("terminated a str", lambda: lts.from_gymnasium({0: {0: [(1.0, 0, 0.0, "no")]}}), TYPE),
+        ("unhashable initial", lambda: lts.from_gymnasium({0: {}}, initial=[0]), TYPE),
+        ("unknown initial", lambda: lts.from_gymnasium({0: {}}, initial=1), VALUE),
+        ("env_kwargs on a table", lambda: lts.from_gymnasium({0: {}}, env_kwargs={"a": 1}), VALUE),
+        ("unknown id", lambda: lts.from_gymnasium("NoSuchLake-v9"), VALUE),
+        ("env_kwargs an int", lambda: lts.from_gymnasium("FrozenLake-v1", env_kwargs=5), TYPE),
+        (
+            "unknown env_kwargs",
+            lambda: lts.from_gymnasium("FrozenLake-v1", env_kwargs={"bogus": 1}),
+            VALUE,
+        ),
+    ],
+    # lts.labels
+    "lts.labels.Path": [
+        ("None", lambda: Path(None), TYPE),
+        ("an int", lambda: Path(5), TYPE),
+        ("unhashable action", lambda: Path([[1]]), TYPE),
+        ("plus an int", lambda: Path("ab") + 5, TYPE),
+    ],
+    # lts.metrics
+    "lts.metrics.discrete": [],  # any two values compare; see the batch cases
+    "lts.metrics.Discrete.batch": [
+        ("None", lambda: discrete.batch(None, []), TYPE),
+        ("strings", lambda: discrete.batch("ab", "cd"), TYPE),
+        ("unequal lengths", lambda: discrete.batch([1], [1, 2]), VALUE),
+    ],
+    "lts.metrics.manhattan": [
+        ("None coordinate", lambda: manhattan((None, 0), (0, 0)), TYPE),
+        ("string coordinate", lambda: manhattan(("1",), (1,)), TYPE),
+        ("complex coordinate", lambda: manhattan((1j,), (1,)), TYPE),
+        ("unequal lengths", lambda: manhattan((0,), (0, 1)), VALUE),
+        ("a scalar", lambda: manhattan(5, 5), VALUE),
+    ],
+    "lts.metrics.Manhattan.batch": [
+        ("None coordinate", lambda: manhattan.batch([(None, 0)], [(0, 0)]), TYPE),
+        ("None", lambda: manhattan.batch(None, None), TYPE),
+        ("unequal counts", lambda: manhattan.batch(np.zeros((2, 2)), np.zeros((3, 2))), VALUE),
+        ("1-D", lambda: manhattan.batch([1, 2], [1, 2]), VALUE),
+    ],
+    "lts.metrics.weighted_manhattan": [
+        ("None", lambda: weighted_manhattan(None), TYPE),
+        ("strings", lambda: weighted_manhattan(["a"]), TYPE),
+        ("negative", lambda: weighted_manhattan([-1]), VALUE),
+        ("NaN", lambda: weighted_manhattan([NAN]), VALUE),
+        ("wrong length", lambda: weighted_manhattan([1])((0, 0), (0, 0)), VALUE),
+        ("None coordinate", lambda: weighted_manhattan([1])((None,), (0,)), TYPE),
+    ],
+    "lts.metrics.WeightedManhattan": [
+        ("None", lambda: lts.metrics.WeightedManhattan(None), TYPE),
+    ],
+    "lts.metrics.WeightedManhattan.batch": [
+        ("None coordinate", lambda: weighted_manhattan([1]).batch([(None,)], [(0,)]), TYPE),
+        ("shapes", lambda: weighted_manhattan([1]).batch([(0,)], [(0,), (1,)]), VALUE),
+    ],
+    # lts.paths
+    "lts.paths.loops": [
+        ("None world", lambda: lts.loops(None, 0, max_length=1), TYPE),
+        ("negative bound", lambda: lts.loops(G, 0, max_length=-1), VALUE),
+        ("float bound", lambda: lts.loops(G, 0, max_length=1.5), TYPE),
+        ("unknown state", lambda: lts.loops(G, 9, max_length=1), VALUE),
+        ("unhashable state", lambda: lts.loops(G, [0], max_length=1), TYPE),
+        ("zero budget", lambda: lts.loops(G, 0, max_length=1, budget=0), VALUE),
+        ("string budget", lambda: lts.loops(G, 0, max_length=1, budget="x"), TYPE),
+        ("two self-loops, 10**6", lambda: lts.loops(TWO_LOOPS, 0, max_length=10**6), BUDGET),
+    ],
+    "lts.paths.path_closure": [
+        ("None world", lambda: lts.path_closure(None, 1), TYPE),
+        ("negative bound", lambda: lts.path_closure(G, -1), VALUE),
+        ("None bound", lambda: lts.path_closure(G, None), TYPE),
+        ("zero budget", lambda: lts.path_closure(G, 1, budget=0), VALUE),
+        ("two self-loops, 10**9", lambda: lts.path_closure(TWO_LOOPS, 10**9), BUDGET),
+    ],
+    "lts.paths.post_sequence": [
+        ("None world", lambda: lts.post_sequence(None, [0], "a"), TYPE),
+        ("unknown source", lambda: lts.post_sequence(G, [9], "a"), VALUE),
+        ("sources None", lambda: lts.post_sequence(G, None, "a"), TYPE),
+        ("sources a string", lambda: lts.post_sequence(G, "01", "a"), TYPE),
+        ("unhashable source", lambda: lts.post_sequence(G, [[0]], "a"), TYPE),
+        ("sequence None", lambda: lts.post_sequence(G, [0], None), TYPE),
+        ("unhashable action", lambda: lts.post_sequence(G, [0], [["a"]]), TYPE),
+    ],
+    # lts.examples
+    "lts.examples.wheel_line": [
+        ("negative length", lambda: lts.examples.wheel_line(-1), VALUE),
+        ("string length", lambda: lts.examples.wheel_line("x"), TYPE),
+        ("zero step", lambda: lts.examples.wheel_line(2, step=0), VALUE),
+        ("float step", lambda: lts.examples.wheel_line(2, step=1.5), TYPE),
+    ],
+    "lts.examples.pushing_corridor": [
+        ("too short", lambda: lts.examples.pushing_corridor(2), VALUE),
+        ("None", lambda: lts.examples.pushing_corridor(None), TYPE),
+    ],
+    "lts.examples.sokoban": [
+        ("an int", lambda: lts.examples.sokoban(5), TYPE),
+        ("a bad cell", lambda: lts.examples.sokoban("zz"), VALUE),
+    ],
+    # lts.strategies follows Hypothesis's API style: InvalidArgument.
+    "lts.strategies.worlds": [
+        ("states an int", lambda: lts.strategies.worlds(states=5), HYPOTHESIS),
+        ("negative size", lambda: lts.strategies.worlds(min_transitions=-1), HYPOTHESIS),
+    ],
+    "lts.strategies.vector_worlds": [
+        ("zero dimension", lambda: lts.strategies.vector_worlds(dimension=0), HYPOTHESIS),
+        ("coordinates a list", lambda: lts.strategies.vector_worlds(coordinates=[1]), HYPOTHESIS),
+    ],
+}
+
+
+def _public_callables() -> Iterator[tuple[str, Any]]:
+    """Every public callable of lts, named where it is defined, with class methods."""
+    seen: set[str] = set()
+    for module in MODULES:
+        for name in module.__all__:
+            obj = getattr(module, name)
+            if isinstance(obj, types.ModuleType) or not callable(obj):
+                continue
+            if inspect.isclass(obj) and issubclass(obj, BaseException):
+                continue  # the errors themselves
+            if inspect.isclass(obj) or inspect.isfunction(obj):
+                key = f"{obj.__module__}.{obj.__qualname__}"
+            else:  # an instance such as lts.metrics.discrete
+                key = f"{module.__name__}.{name}"
+            if key in seen:
+                continue
+            seen.add(key)
+            yield key, obj
+            if inspect.isclass(obj):
+                for attr, value in vars(obj).items():
+                    if attr.startswith("_"):
+                        continue
+                    if isinstance(value, types.FunctionType | classmethod | staticmethod):
+                        yield f"{key}.{attr}", value
+
+
+def test_every_public_callable_has_a_case() -> None:
+    names = dict(_public_callables())
+    missing = sorted(set(names) - set(CASES) - set(NO_BAD_VALUES))
+    assert not missing, f"public callables of lts without a misuse case: {missing}"
+    stale = sorted((set(CASES) | set(NO_BAD_VALUES)) - set(names))
+    assert not stale, f"cases for names that are not public callables of lts: {stale}"
+
+
+def test_the_exempt_ones_take_no_bad_values() -> None:
+    names = dict(_public_callables())
+    for key, reason in NO_BAD_VALUES.items():
+        if reason == "takes no parameters":
+            obj = names[key]
+            params = [p for p in inspect.signature(obj).parameters if p != "self"]
+            assert params == [], (key, params)
+
+
+ALL_CASES = [
+    pytest.param(call, kind, id=f"{name}: {what}")
+    for name, cases in CASES.items()
+    for what, call, kind in cases
+]
+
+
+@pytest.mark.parametrize(("call", "kind"), ALL_CASES)
+def test_misuse_raises_the_projects_error(call: Callable[[], Any], kind: str) -> None:
+    if kind == HYPOTHESIS:
+        with pytest.raises(InvalidArgument):
+            call()
+        return
+    with pytest.raises(lts.ReversibilityError) as info:
+        call()
+    err = info.value
+    if kind == TYPE:
+        assert isinstance(err, TypeError), repr(err)
+    elif kind == VALUE:
+        assert isinstance(err, ValueError) and not isinstance(err, TypeError), repr(err)
+    else:
+        assert isinstance(err, lts.BudgetExceeded), repr(err)
+    assert str(err), "the message says what was expected"
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="CompiledLTS.__init__ casts to int32 without checking the values; it belongs "
+    "to the rewrite of compile() on another branch (use CompiledLTS.from_arrays)",
+)
+def test_the_constructor_validates() -> None:
+    with pytest.raises(lts.ReversibilityError):
+        CompiledLTS([0, 1], ["a"], np.array([2**32]), np.array([0]), np.array([1]))
+
+
+def test_the_strategies_still_draw() -> None:
+    # The sweep's Hypothesis cases fail for their argument, not always.
+    assert isinstance(lts.strategies.worlds(), st.SearchStrategy)
