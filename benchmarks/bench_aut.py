@@ -7,24 +7,37 @@ Reads two files, each several times, and prints transitions per second for
 * the baseline, run in the same process: a regular expression per line
   into a ``MultiDiGraph`` (the straightforward reader);
 
-and the ratios to the baseline. The files are the largest one in
+and the ratios to the baseline, with each reader's peak memory (the growth
+of the peak resident set of a fresh process that runs it once). The files are
+the largest one in
 ``../shared/data/aut/`` and a generated one of 10^6 transitions, written as
 the VLTS files are (sorted by source, ``(s, "label", t)``, some bare labels).
 Times are the best of ``--repeat`` runs in wall-clock seconds, with the
 process's CPU seconds beside them: on a loaded machine wall-clock time
 includes waiting for a core. The load average is printed first.
 
+``--declared N`` reads instead a 22-byte file that *declares* ``N`` states
+and no transitions (``des (0, 0, N)``; issue 15 asks for 2³¹−1 to be an error
+or a cheap read, under 1 s and 200 MB), with both readers, each in a fresh
+process, beside the baseline reader on the same file with ``N`` capped at
+``--declared-baseline`` (the baseline builds every declared state, so at
+2³¹−1 it exhausts memory).
+
 Run::
 
     python benchmarks/bench_aut.py                       # 10^6 generated transitions
     python benchmarks/bench_aut.py --compiled-only --transitions 10000000 --repeat 2
+    python benchmarks/bench_aut.py --declared 2147483647
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import re
+import subprocess
+import sys
 import tempfile
 import time
 from collections.abc import Callable
@@ -96,6 +109,75 @@ def best(run: Callable[[], Any], repeat: int) -> tuple[float, float, Any]:
     return wall, cpu, result
 
 
+# Run in a fresh interpreter: what one read costs in time and in peak memory.
+_CHILD = """
+import json, resource, sys, time
+sys.path.insert(0, {bench_dir!r})
+import lts
+from bench_aut import baseline
+reader = {reader!r}
+path = {path!r}
+before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+start = time.perf_counter()
+try:
+    if reader == "baseline":
+        result = baseline(path)
+    else:
+        result = lts.read_aut(path, compiled=reader == "compiled")
+    outcome = type(result).__name__
+except Exception as err:
+    outcome = type(err).__name__ + ": " + str(err)[:70]
+wall = time.perf_counter() - start
+peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+print(json.dumps({{"wall": wall, "peak_mb": (peak - before) / 1024, "outcome": outcome}}))
+"""
+
+
+def in_child(reader: str, path: Path, *, memory_limit_mb: int = 4096) -> dict[str, Any]:
+    """Time and peak memory of one read in a fresh process (address space capped)."""
+    code = _CHILD.format(bench_dir=str(Path(__file__).parent), reader=reader, path=str(path))
+    limit = f"ulimit -v {memory_limit_mb * 1024}; "
+    done = subprocess.run(
+        ["sh", "-c", limit + f'exec "{sys.executable}" -c "$0"', code],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    if done.returncode != 0 or not done.stdout.strip():
+        tail = (done.stderr.strip().splitlines() or ["killed"])[-1]
+        return {"wall": float("nan"), "peak_mb": float("nan"), "outcome": tail[:70]}
+    result: dict[str, Any] = json.loads(done.stdout.strip().splitlines()[-1])
+    return result
+
+
+def bench_declared(n_states: int, baseline_states: int) -> None:
+    """The 22-byte file declaring ``n_states`` states, read by each reader in a fresh process."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "declared.aut"
+        path.write_text(f"des (0, 0, {n_states})\n")
+        small = Path(tmp) / "declared_small.aut"
+        small.write_text(f"des (0, 0, {min(n_states, baseline_states)})\n")
+        print(f"\n{path.read_text().strip()!r} ({path.stat().st_size} bytes)")
+        rows = [
+            (f"read_aut(compiled=True), {n_states} states", in_child("compiled", path)),
+            (f"read_aut() -> MultiDiGraph, {n_states} states", in_child("graph", path)),
+            (
+                f"baseline: regex -> MultiDiGraph, {min(n_states, baseline_states)} states",
+                in_child("baseline", small),
+            ),
+        ]
+        print(f"  {'reader':52s} {'wall s':>8s} {'peak MB':>8s}  outcome")
+        for name, r in rows:
+            print(f"  {name:52s} {r['wall']:8.3f} {r['peak_mb']:8.0f}  {r['outcome']}")
+        base = rows[2][1]
+        for name, r in rows[:2]:
+            print(
+                f"  {name.split(',')[0]}: {base['wall'] / r['wall']:.0f}x less time, "
+                f"{base['peak_mb'] / max(r['peak_mb'], 1.0):.0f}x less memory than the baseline "
+                f"on {min(n_states, baseline_states)} states"
+            )
+
+
 def bench(path: Path, repeat: int, baseline_repeat: int) -> None:
     m = lts.read_aut(path, compiled=True)
     n = m.n_transitions + m.duplicates  # transition lines, as the header counts them
@@ -119,6 +201,13 @@ def bench(path: Path, repeat: int, baseline_repeat: int) -> None:
             f"  {name:42s} {wall:7.3f} {cpu:7.3f} {n / wall:15,.0f} {n / cpu:14,.0f} "
             f"{wall_b / wall:11.1f}x"
         )
+    peaks = {reader: in_child(reader, path)["peak_mb"] for reader in ("compiled", "graph")}
+    peaks["baseline"] = in_child("baseline", path)["peak_mb"]
+    print(
+        "  peak memory, one read in a fresh process: "
+        + ", ".join(f"{reader} {mb:.0f} MB" for reader, mb in peaks.items())
+        + f" (file {path.stat().st_size / 2**20:.0f} MB)"
+    )
 
 
 def main() -> None:
@@ -127,6 +216,19 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=5, help="runs of read_aut per file")
     parser.add_argument("--baseline-repeat", type=int, default=1, help="runs of the baseline")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--declared",
+        type=int,
+        metavar="N",
+        help="read only a file declaring N states and no transitions, e.g. 2147483647",
+    )
+    parser.add_argument(
+        "--declared-baseline",
+        type=int,
+        default=10**6,
+        metavar="N",
+        help="the baseline's declared states for --declared (it builds each one)",
+    )
     parser.add_argument(
         "--compiled-only",
         action="store_true",
@@ -137,6 +239,9 @@ def main() -> None:
     load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
     print(f"load average (1, 5, 15 min): {load} on {os.cpu_count()} cores")
     files = sorted(SHARED_AUT.glob("*.aut"), key=lambda p: p.stat().st_size)
+    if args.declared is not None:
+        bench_declared(args.declared, args.declared_baseline)
+        return
     if args.compiled_only:
         with tempfile.TemporaryDirectory() as tmp:
             path = Path(tmp) / f"generated_{args.transitions}.aut"
