@@ -115,9 +115,23 @@ import json, resource, sys, time
 sys.path.insert(0, {bench_dir!r})
 import lts
 from bench_aut import baseline
+
+
+def peak_kb():
+    # VmHWM starts afresh at exec; ru_maxrss may carry the parent's peak over.
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1])
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+
+
 reader = {reader!r}
 path = {path!r}
-before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+before = peak_kb()
 start = time.perf_counter()
 try:
     if reader == "baseline":
@@ -128,7 +142,7 @@ try:
 except Exception as err:
     outcome = type(err).__name__ + ": " + str(err)[:70]
 wall = time.perf_counter() - start
-peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+peak = peak_kb()
 print(json.dumps({{"wall": wall, "peak_mb": (peak - before) / 1024, "outcome": outcome}}))
 """
 
@@ -171,6 +185,11 @@ def bench_declared(n_states: int, baseline_states: int) -> None:
             print(f"  {name:52s} {r['wall']:8.3f} {r['peak_mb']:8.0f}  {r['outcome']}")
         base = rows[2][1]
         for name, r in rows[:2]:
+            if not r["outcome"].startswith("LtsFormatError") and r["outcome"] not in (
+                "CompiledLTS",
+                "MultiDiGraph",
+            ):
+                continue  # no ratio for a reader that ran out of memory
             print(
                 f"  {name.split(',')[0]}: {base['wall'] / r['wall']:.0f}x less time, "
                 f"{base['peak_mb'] / max(r['peak_mb'], 1.0):.0f}x less memory than the baseline "

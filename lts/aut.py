@@ -713,11 +713,22 @@ def _check_tau(tau: Any) -> frozenset[str]:
 
 def _check_isolated(parsed: _Parsed, header: _Header, max_isolated: int) -> None:
     """Refuse, before building anything per state, too many states no transition touches."""
-    if header.n_states - 1 <= max_isolated:
+    n, m = header.n_states, len(parsed.src)
+    if n - 1 <= max_isolated:
         return  # even no transition at all would leave few enough
-    touched = np.union1d(parsed.src, parsed.dst)
-    count = len(touched) + int(not np.isin(header.initial, touched))
-    isolated = header.n_states - count
+    if n - (2 * m + 1) > max_isolated:
+        # Far more states than transitions: sorting the few is cheap.
+        touched = np.union1d(parsed.src, parsed.dst)
+        count = len(touched) + int(not np.isin(header.initial, touched))
+    else:
+        # n is O(m + max_isolated) here, so a mask of the states is too (and
+        # costs less than sorting).
+        mask = np.zeros(n, dtype=bool)
+        mask[parsed.src] = True
+        mask[parsed.dst] = True
+        mask[header.initial] = True
+        count = int(np.count_nonzero(mask))
+    isolated = n - count
     if isolated > max_isolated:
         raise LtsFormatError(
             f"the header declares {header.n_states} states but the transitions touch only "
