@@ -82,6 +82,13 @@ NO_BAD_VALUES = {
     "lts.metrics.Manhattan": "takes no parameters",
     "lts.metrics.Metric": "the abstract base of the metrics (NotImplementedError by convention)",
     "lts.metrics.Metric.batch": "the abstract base's loop; subclasses are swept",
+    "lts.metrics.discrete": "any two values compare (0 or inf); its batch is swept",
+}
+
+# Public callables known to accept bad values, each with the strict xfail test
+# that fails once they are fixed (and then moves into CASES).
+KNOWN_GAPS = {
+    "lts.compiled.CompiledLTS": "test_the_constructor_validates",
 }
 
 # name -> list of (description, call, kind)
@@ -124,7 +131,6 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
         ("None", lambda: lts.compile(None), TYPE),
         ("a DiGraph", lambda: lts.compile(nx.DiGraph()), TYPE),
     ],
-    "lts.compiled.CompiledLTS": [],  # the constructor: see test_the_constructor_validates
     "lts.compiled.CompiledLTS.from_arrays": [
         ("2**32 wraps to 0", lambda: CompiledLTS.from_arrays(2, [2**32], [0], [1]), VALUE),
         ("2**31 wraps negative", lambda: CompiledLTS.from_arrays(2, [0], [0], [2**31]), VALUE),
@@ -232,7 +238,6 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
         ("plus an int", lambda: Path("ab") + 5, TYPE),
     ],
     # lts.metrics
-    "lts.metrics.discrete": [],  # any two values compare; see the batch cases
     "lts.metrics.Discrete.batch": [
         ("None", lambda: discrete.batch(None, []), TYPE),
         ("strings", lambda: discrete.batch("ab", "cd"), TYPE),
@@ -348,9 +353,11 @@ def _public_callables() -> Iterator[tuple[str, Any]]:
 
 def test_every_public_callable_has_a_case() -> None:
     names = dict(_public_callables())
-    missing = sorted(set(names) - set(CASES) - set(NO_BAD_VALUES))
+    missing = sorted(set(names) - set(CASES) - set(NO_BAD_VALUES) - set(KNOWN_GAPS))
     assert not missing, f"public callables of lts without a misuse case: {missing}"
-    stale = sorted((set(CASES) | set(NO_BAD_VALUES)) - set(names))
+    assert all(CASES.values()), "every entry of CASES holds a case"
+    assert all(test in globals() for test in KNOWN_GAPS.values())
+    stale = sorted((set(CASES) | set(NO_BAD_VALUES) | set(KNOWN_GAPS)) - set(names))
     assert not stale, f"cases for names that are not public callables of lts: {stale}"
 
 
