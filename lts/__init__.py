@@ -26,17 +26,27 @@ from lts.core import (
     pre,
     transitions,
 )
-from lts.errors import ExplorationError, LtsError, LtsFormatError, ReversibilityError
-from lts.explore import explore
+from lts.errors import (
+    BudgetExceeded,
+    ExplorationError,
+    LtsError,
+    LtsFormatError,
+    LtsTypeError,
+    ReversibilityError,
+)
+from lts.exploration import explore
 from lts.gym import from_gymnasium
 from lts.labels import Path
-from lts.paths import loops, path_closure, post_sequence
+from lts.paths import DEFAULT_PATH_BUDGET, loops, path_closure, post_sequence
 
 __all__ = [
+    "DEFAULT_PATH_BUDGET",
+    "BudgetExceeded",
     "CompiledLTS",
     "ExplorationError",
     "LtsError",
     "LtsFormatError",
+    "LtsTypeError",
     "Path",
     "ReversibilityError",
     "actions",

@@ -16,8 +16,8 @@ from hypothesis import strategies as st
 import lts
 from reversibility.examples import counter, hanoi, lava_grid, migrations, sliding_puzzle
 
-# The attribute lts.explore is the function; the module holds the progress constants.
-explore_module = importlib.import_module("lts.explore")
+# The module lts.exploration holds the progress constants.
+explore_module = importlib.import_module("lts.exploration")
 
 
 def reference_bfs(

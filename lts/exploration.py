@@ -17,7 +17,8 @@ from typing import Any
 
 import networkx as nx
 
-from lts.errors import ExplorationError, LtsError
+from lts._validate import require_hashable
+from lts.errors import ExplorationError, LtsError, LtsTypeError
 from lts.labels import Path
 
 __all__ = ["explore"]
@@ -31,7 +32,9 @@ _PROGRESS_EVERY = 1024
 def _check_bound(name: str, value: Any, *, least: int) -> int | None:
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, int) or value < least:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise LtsTypeError(f"{name}={value!r} must be None or an integer of at least {least}")
+    if value < least:
         raise LtsError(f"{name}={value!r} must be None or an integer of at least {least}")
     return value
 
@@ -147,9 +150,11 @@ def explore(
         an iterable of pairs, or gives an unhashable state or action. The
         message names the state and a shortest action sequence from an
         initial state to it; the original exception is the ``__cause__``.
+    LtsTypeError
+        If ``successors`` or ``key`` is not callable, a bound is not an
+        integer, or an initial state is unhashable (without ``key=``).
     LtsError
-        On a bound that is not a non-negative integer, or fewer
-        ``max_states`` than initial states.
+        On a negative bound, or fewer ``max_states`` than initial states.
 
     See Also
     --------
@@ -183,6 +188,10 @@ def explore(
     >>> sorted(H.edges(keys=True)), H.graph["frontier"]
     ([(0, 1, 'inc'), (1, 2, 'inc')], frozenset({2}))
     """
+    if not callable(successors):
+        raise LtsTypeError(f"successors={successors!r} must be a callable: state -> pairs")
+    if key is not None and not callable(key):
+        raise LtsTypeError(f"key={key!r} must be None or a callable: state -> hashable value")
     max_states = _check_bound("max_states", max_states, least=0)
     max_depth = _check_bound("max_depth", max_depth, least=0)
     starts = list(initial) if isinstance(initial, list) else [initial]
@@ -195,6 +204,8 @@ def explore(
     rep: dict[Hashable, Any] | None = None if key is None else {}
     level: list[Hashable] = []
     for x in starts:
+        if key is None:
+            require_hashable(x, "initial state")
         k = _key_of(key, x, Path(), None)
         if k not in node:
             node[k] = {}
