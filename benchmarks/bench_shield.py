@@ -33,7 +33,6 @@ import json
 import os
 import sys
 import time
-from collections import deque
 from collections.abc import Callable, Hashable
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -114,40 +113,39 @@ def minigrid_state(env: Any) -> tuple[int, int, int]:
 
 
 def explore_minigrid(env: Any, *, seed: int, limit: int = 10_000) -> nx.MultiDiGraph:
-    """The world of a MiniGrid layout, by breadth-first search over copied environment states.
+    """The world of a MiniGrid layout, by :func:`lts.explore` over copied environment states.
 
     Each state is ``(x, y, direction)``; from each, every action is tried on
     a deep copy of the unwrapped environment. Terminal states (lava, goal)
     get no outgoing transitions; edges carry the reward.
     """
     env.reset(seed=seed)
-    start = copy.deepcopy(env.unwrapped)
-    s0 = minigrid_state(env)
-    G = nx.MultiDiGraph()
-    G.add_node(s0)
-    terminal: set[Hashable] = set()
-    frontier = deque([(s0, start)])
-    seen = {s0}
     n = int(env.action_space.n)
-    while frontier:
-        s, snapshot = frontier.popleft()
+    rewards: dict[tuple[Hashable, int, Hashable], float] = {}
+    terminal: set[Hashable] = set()
+
+    def key(u: Any) -> Hashable:
+        return (int(u.agent_pos[0]), int(u.agent_pos[1]), int(u.agent_dir))
+
+    def successors(u: Any) -> list[tuple[int, Any]]:
+        if key(u) in terminal:  # a terminal state ends episodes
+            return []
+        out = []
         for a in range(n):
-            u = copy.deepcopy(snapshot)
-            _, reward, terminated, _, _ = u.step(a)
-            t = (int(u.agent_pos[0]), int(u.agent_pos[1]), int(u.agent_dir))
-            G.add_edge(s, t, key=a, reward=float(reward), prob=1.0)
+            v = copy.deepcopy(u)
+            _, reward, terminated, _, _ = v.step(a)
+            rewards[key(u), a, key(v)] = float(reward)
             if terminated:
-                terminal.add(t)
-            elif t not in seen:
-                if len(seen) >= limit:
-                    raise RuntimeError(f"more than {limit} states")
-                seen.add(t)
-                frontier.append((t, u))
-    # the environment's step counter is part of the copies; a terminal state ends episodes
-    for t in terminal:
-        G.remove_edges_from(list(G.out_edges(t, keys=True)))
+                terminal.add(key(v))
+            out.append((a, v))
+        return out
+
+    G = lts.explore(copy.deepcopy(env.unwrapped), successors, key=key, max_states=limit)
+    if G.graph["frontier"]:
+        raise RuntimeError(f"more than {limit} states")
+    for (u, a, v), reward in rewards.items():
+        G.edges[u, v, a].update(reward=reward, prob=1.0)
     G.graph["terminal"] = frozenset(terminal)
-    G.graph["initial"] = s0
     return G
 
 
