@@ -1,7 +1,5 @@
 """The Khepera II robot: interface, simulator, serial driver and the paper's experiment."""
 
-import serial as _serial
-
 # The interface is light (no pymunk): the simulator stays behind ``robot.sim``.
 from robot.interface import (
     A1,
@@ -33,7 +31,5 @@ __all__: list[str] = [
     "State",
 ]
 
-# pyserial looks up "khepera-sim://" URLs as robot.emulator.protocol_khepera-sim;
-# registering costs one list append (the simulator loads only when a URL is opened).
-if "robot.emulator" not in _serial.protocol_handler_packages:
-    _serial.protocol_handler_packages.append("robot.emulator")
+# ``import robot`` changes no other library's state: the ``khepera-sim://`` URLs are
+# opened by the driver itself, or by pyserial inside ``robot.emulator.registered()``.

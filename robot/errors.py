@@ -7,9 +7,20 @@ raises is a :class:`RobotError`, so a caller catches all of them with one
 
 from __future__ import annotations
 
+from serial import SerialException
+
 from lts.errors import ReversibilityError
 
-__all__ = ["ArenaError", "ProtocolError", "ProtocolTimeout", "RobotError", "SimulationError"]
+__all__ = [
+    "ArenaError",
+    "CommandRejected",
+    "LinkError",
+    "PortError",
+    "ProtocolError",
+    "ProtocolTimeout",
+    "RobotError",
+    "SimulationError",
+]
 
 
 class RobotError(ReversibilityError):
@@ -53,7 +64,10 @@ class ProtocolError(RobotError):
 
     Raised on a reply the driver cannot parse strictly (wrong letter, wrong
     number of fields, a value out of range, a missing ``CR LF``), on an error
-    line from the firmware, and on a reply that did not come in time.
+    line from the firmware, on a reply that did not come in time, on replies
+    that never agreed, on a setting the robot never read back, and (as
+    :class:`LinkError`) when the line itself fails. Every failure of the
+    serial driver is one, so ``except ProtocolError`` catches them all.
 
     Parameters
     ----------
@@ -78,14 +92,68 @@ class ProtocolError(RobotError):
 
 
 class ProtocolTimeout(ProtocolError, TimeoutError):
-    """No complete reply from the robot within the driver's timeout.
+    """No complete reply from the robot within the driver's timeout, or a command not taken.
 
     A :class:`ProtocolError` (the exchange failed) and a :class:`TimeoutError`;
-    ``received`` holds whatever part of a reply did come.
+    ``received`` holds whatever part of a reply did come. Also raised, with
+    pyserial's ``SerialTimeoutException`` chained, when a write does not
+    complete within the timeout (a peer that stopped reading).
 
     Examples
     --------
     >>> err = ProtocolTimeout("no reply to 'H' within 0.5 s", received=b"h,1")
     >>> isinstance(err, ProtocolError), isinstance(err, TimeoutError)
+    (True, True)
+    """
+
+
+class CommandRejected(ProtocolError):
+    """The robot answered a command with an error line (``z,...``): it did not obey it.
+
+    A command the firmware rejected was not executed, so sending it again is
+    sending it for the first time: the driver retries even a motion command
+    after this error.
+
+    Examples
+    --------
+    >>> err = CommandRejected("the robot answered 'C' with an error line",
+    ...                       received=b"z,Protocol error\\r\\n")
+    >>> isinstance(err, ProtocolError), err.received
+    (True, b'z,Protocol error\\r\\n')
+    """
+
+
+class LinkError(ProtocolError):
+    """The serial line itself failed: the peer hung up, the port went away.
+
+    Raised where pyserial or the operating system raise (``SerialException``,
+    ``OSError`` such as ``[Errno 5] Input/output error`` when the other end of
+    a terminal closes); the original exception is chained as ``__cause__``.
+    Retrying does not mend a broken line, so the driver raises it at once.
+
+    Examples
+    --------
+    >>> try:
+    ...     try:
+    ...         raise OSError(5, "Input/output error")
+    ...     except OSError as cause:
+    ...         raise LinkError("the line failed reading the reply to 'H'") from cause
+    ... except ProtocolError as err:
+    ...     print(type(err.__cause__).__name__, err.__cause__.errno)
+    OSError 5
+    """
+
+
+class PortError(LinkError, SerialException, ValueError):
+    """A port or URL that cannot be opened: no such device, an unknown scheme, a bad option.
+
+    Also a :class:`ValueError` (the port argument names nothing that can be
+    opened) and pyserial's ``SerialException``, which code written against
+    pyserial catches; the original exception is chained as ``__cause__``.
+
+    Examples
+    --------
+    >>> err = PortError("cannot open 'bogus://x': no handler for the scheme 'bogus'")
+    >>> isinstance(err, ProtocolError), isinstance(err, ValueError)
     (True, True)
     """

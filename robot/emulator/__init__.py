@@ -7,11 +7,14 @@ without the robot. It is served two ways:
 
 * on a pseudo-terminal, :func:`serve_pty`, a context manager yielding the
   device path;
-* as a pyserial URL, ``khepera-sim://?arena=I&seed=0``, registered in
-  ``serial.protocol_handler_packages`` when :mod:`robot` is imported.
+* as a pyserial URL, ``khepera-sim://?arena=I&seed=0``, which the driver
+  opens itself (:func:`open_url`); ``serial.serial_for_url`` opens it inside
+  :func:`registered`. Importing :mod:`robot` registers nothing with pyserial.
 
-Faults (:class:`Faults`): dropped and garbled bytes at a rate, delayed
-replies, commands the firmware does not know. Importing this package does
+Faults (:class:`Faults`): dropped and garbled bytes at a rate in either
+direction, delayed replies, commands the firmware does not know; on a
+pseudo-terminal also a peer that stops reading or hangs up
+(:meth:`PtyServer.pause_reading`, :meth:`PtyServer.hang_up`). Importing this package does
 not import the simulator (nor pymunk); that happens when a URL is opened or a
 pseudo-terminal served over a simulator.
 """
@@ -25,7 +28,7 @@ from robot.emulator.firmware import (
     SimBackend,
 )
 from robot.emulator.terminal import PtyServer, serve_pty
-from robot.emulator.url import SCHEME, firmware_from_url
+from robot.emulator.url import SCHEME, firmware_from_url, is_emulator_url, open_url, registered
 
 __all__ = [
     "SCHEME",
@@ -37,5 +40,8 @@ __all__ = [
     "Reply",
     "SimBackend",
     "firmware_from_url",
+    "is_emulator_url",
+    "open_url",
+    "registered",
     "serve_pty",
 ]

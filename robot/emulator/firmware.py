@@ -411,8 +411,8 @@ class Firmware:
         """Run the motion controller: one poll's worth of time, or the wall time since last.
 
         A position move steps until both wheels are on target and no further;
-        a robot at rest is not stepped (nothing moves it, as on the simulator
-        between two of its moves).
+        a stopped robot steps until its wheels are at rest; a robot at rest is
+        not stepped (nothing moves it, as on the simulator between two of its moves).
         """
         dt = self.backend.dt
         if self.realtime:
@@ -423,7 +423,9 @@ class Firmware:
             if self.backend.on_target():
                 self._carry = 0.0
                 return
-        elif self._set_speeds == (0, 0):
+        elif self._set_speeds == (0, 0) and self.backend.speeds() == (0, 0):
+            # Stopped and at rest. A robot told to stop while it turns still
+            # runs until its wheels come to rest, so a driver can see the stop work.
             self._carry = 0.0
             return
         if self.realtime:

@@ -90,6 +90,7 @@ class PtyServer:
         self.path = os.ttyname(self._slave)
         self._wake_r, self._wake_w = os.pipe()
         self._stop = threading.Event()
+        self._paused = threading.Event()
         self._queue: list[tuple[float, int, bytes]] = []
         self._seq = 0
         self._line_free = 0.0
@@ -107,13 +108,63 @@ class PtyServer:
 
     def close(self) -> None:
         """Stop the thread, wait for it, and close the terminal."""
-        self._stop.set()
+        self._stop_thread()
+        for name in ("_master", "_slave", "_wake_r", "_wake_w"):
+            self._close_fd(name)
+
+    def pause_reading(self) -> None:
+        """Stop reading the line, as a peer that hangs would: the driver's writes back up.
+
+        Once the terminal's buffer is full a write blocks, so the driver's
+        write timeout fires. :meth:`resume_reading` undoes it.
+
+        Examples
+        --------
+        >>> from robot.emulator.firmware import _Toy
+        >>> server = PtyServer(Firmware(_Toy())); server.start()
+        >>> server.pause_reading(); server.resume_reading(); server.close()
+        """
+        self._paused.set()
+        self._wake()
+
+    def resume_reading(self) -> None:
+        """Read the line again after :meth:`pause_reading`."""
+        self._paused.clear()
+        self._wake()
+
+    def hang_up(self) -> None:
+        """Close the robot's side of the terminal, as a peer that hangs up.
+
+        The thread stops; the driver's next read or write on the device fails
+        with ``OSError: [Errno 5] Input/output error`` (or pyserial's
+        ``SerialException`` wrapping it).
+
+        Examples
+        --------
+        >>> from robot.emulator.firmware import _Toy
+        >>> server = PtyServer(Firmware(_Toy())); server.start()
+        >>> server.hang_up(); server.close()
+        """
+        self._stop_thread()
+        self._close_fd("_slave")
+        self._close_fd("_master")
+
+    def _wake(self) -> None:
         with contextlib.suppress(OSError):
             os.write(self._wake_w, b"x")
-        self._thread.join(timeout=5.0)
+
+    def _stop_thread(self) -> None:
+        self._stop.set()
+        self._wake()
+        if self._thread.is_alive():
+            self._thread.join(timeout=5.0)
         if self._thread.is_alive():  # pragma: no cover - the loop wakes every _IDLE_S
             logger.error("the emulator thread on %s did not stop", self.path)
-        for fd in (self._master, self._slave, self._wake_r, self._wake_w):
+
+    def _close_fd(self, name: str) -> None:
+        fd = getattr(self, name)
+        if fd >= 0:
+            setattr(self, name, -1)  # never close a number twice: it may be reused
             with contextlib.suppress(OSError):
                 os.close(fd)
 
@@ -166,7 +217,10 @@ class PtyServer:
                 wait = _IDLE_S
                 if self._queue:
                     wait = max(0.0, min(wait, self._queue[0][0] - time.monotonic()))
-                ready, _, _ = select.select([self._master, self._wake_r], [], [], wait)
+                watch = [self._wake_r] if self._paused.is_set() else [self._master, self._wake_r]
+                ready, _, _ = select.select(watch, [], [], wait)
+                if self._wake_r in ready:
+                    os.read(self._wake_r, 64)
                 if self._master in ready:
                     try:
                         data = os.read(self._master, 4096)

@@ -1,7 +1,11 @@
 """The emulator as a pyserial URL: ``khepera-sim://?arena=I&seed=0`` (SPEC §6).
 
-``import robot`` appends ``robot.emulator`` to ``serial.protocol_handler_packages``;
-pyserial's ``serial_for_url`` then imports ``robot.emulator.protocol_khepera-sim``
+:func:`open_url` opens such a URL directly, and the driver
+(:class:`~robot.khepera.KheperaSerial`) resolves the scheme itself, so
+nothing is registered with pyserial by importing :mod:`robot`. For code that
+calls ``serial.serial_for_url`` itself, :func:`registered` adds
+``robot.emulator`` to ``serial.protocol_handler_packages`` for the duration
+of a ``with`` block; pyserial then imports ``robot.emulator.protocol_khepera-sim``
 for the scheme ``khepera-sim`` (it builds the module name as
 ``"protocol_" + scheme``, hyphen included, and ``importlib`` finds the file)
 and opens its ``Serial``, this module's :class:`Serial`. Opening it builds a
@@ -30,18 +34,110 @@ Query options (all optional):
 
 from __future__ import annotations
 
+import contextlib
+import threading
 import time
 import urllib.parse
+from collections.abc import Iterator
 from typing import Any
 
+import serial
 from serial.serialutil import PortNotOpenError, SerialBase, SerialException
 
 from robot.emulator.firmware import Faults, Firmware, SimBackend
 
-__all__ = ["SCHEME", "Serial", "firmware_from_url"]
+__all__ = [
+    "PACKAGE",
+    "SCHEME",
+    "Serial",
+    "firmware_from_url",
+    "is_emulator_url",
+    "open_url",
+    "registered",
+]
 
 #: The URL scheme of the emulator.
 SCHEME = "khepera-sim"
+#: The package pyserial searches for ``protocol_khepera-sim`` (see :func:`registered`).
+PACKAGE = "robot.emulator"
+
+_registration = threading.Lock()
+_registrations = 0
+
+
+def is_emulator_url(url: str) -> bool:
+    """Whether ``url`` names the emulator (its scheme is ``khepera-sim``, in any case).
+
+    Examples
+    --------
+    >>> is_emulator_url("KHEPERA-SIM://?arena=II"), is_emulator_url("/dev/ttyUSB0")
+    (True, False)
+    """
+    return url.lower().startswith(SCHEME + "://")
+
+
+def open_url(url: str, **options: Any) -> Serial:
+    """Open the emulator at ``url`` as a pyserial port, without registering anything.
+
+    ``options`` are pyserial's (``timeout``, ``write_timeout``, ``baudrate``...),
+    as ``serial.serial_for_url`` takes them.
+
+    Raises
+    ------
+    serial.SerialException
+        For a URL of another scheme, an unknown option or a bad value.
+
+    Examples
+    --------
+    >>> port = open_url("khepera-sim://?arena=I", timeout=0.1)
+    >>> port.write(b"G,3,4\\rH\\r"); port.read(100)
+    8
+    b'g\\r\\nh,3,4\\r\\n'
+    >>> port.close()
+    """
+    if not is_emulator_url(url):
+        raise SerialException(f"expected a URL {SCHEME}://?option=value&..., got {url!r}")
+    port = Serial(None, **options)
+    port.port = url
+    port.open()
+    return port
+
+
+@contextlib.contextmanager
+def registered() -> Iterator[None]:
+    """Let ``serial.serial_for_url`` open ``khepera-sim://`` URLs inside a ``with`` block.
+
+    Adds :data:`PACKAGE` to ``serial.protocol_handler_packages`` unless it is
+    there, and removes it again when the last of nested blocks ends, so
+    pyserial's globals are as they were afterwards.
+
+    Examples
+    --------
+    >>> import serial
+    >>> before = list(serial.protocol_handler_packages)
+    >>> with registered(), serial.serial_for_url("khepera-sim://", timeout=0.1) as port:
+    ...     _ = port.write(b"B\\r"); port.read(100)
+    b'b,5.02,5\\r\\n'
+    >>> serial.protocol_handler_packages == before
+    True
+    """
+    global _registrations
+    packages = serial.protocol_handler_packages
+    with _registration:
+        ours = _registrations > 0 or PACKAGE not in packages
+        if ours:
+            _registrations += 1
+            if PACKAGE not in packages:
+                packages.append(PACKAGE)
+    try:
+        yield
+    finally:
+        if ours:
+            with _registration:
+                _registrations -= 1
+                if _registrations == 0 and PACKAGE in packages:
+                    packages.remove(PACKAGE)
+
 
 _OPTIONS = frozenset(
     {"arena", "seed", "noise", "drop", "garble", "direction", "delay", "delay_s", "unknown",
@@ -111,8 +207,7 @@ class Serial(SerialBase):
 
     Examples
     --------
-    >>> import serial, robot
-    >>> port = serial.serial_for_url("khepera-sim://?arena=I", timeout=0.1)
+    >>> port = open_url("khepera-sim://?arena=I", timeout=0.1)
     >>> port.write(b"G,3,4\\rH\\r"); port.read(100)
     8
     b'g\\r\\nh,3,4\\r\\n'

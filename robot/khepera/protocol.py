@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import NamedTuple
 
-from robot.errors import ProtocolError, RobotError
+from robot.errors import CommandRejected, ProtocolError, RobotError
 
 __all__ = [
     "BAUDRATE",
@@ -43,6 +43,7 @@ __all__ = [
     "UNKNOWN_COMMAND",
     "CommandError",
     "CommandSpec",
+    "CommandTypeError",
     "MotionStatus",
     "encode_command",
     "format_reply",
@@ -104,6 +105,18 @@ class CommandError(RobotError, ValueError):
         super().__init__(message)
 
 
+class CommandTypeError(CommandError, TypeError):
+    """A command argument or a driver option of the wrong type (a float for pulses, ``None``).
+
+    Also a :class:`TypeError`, as a wrong type is.
+
+    Examples
+    --------
+    >>> isinstance(CommandTypeError("m1 must be an integer, got 1.5"), TypeError)
+    True
+    """
+
+
 @dataclass(frozen=True)
 class CommandSpec:
     """One command of the protocol.
@@ -137,11 +150,16 @@ class CommandSpec:
     def safe_to_repeat(self, args: tuple[int, ...]) -> bool:
         """Whether the driver may send this command again after a failed exchange.
 
-        Reads are; so is ``G`` (it sets the counters to absolute values, and
-        moves nothing), ``L`` with an absolute LED state, and ``D,0,0`` (a
-        stop can only leave the robot stopped). A motion command — ``C``, or
-        ``D`` with a non-zero speed — never is: the first may have been obeyed
-        before its reply was lost.
+        Every command but the LED toggle ``L,n,2`` is idempotent: the reads
+        change nothing, and ``C``, ``D``, ``G`` and ``L,n,0|1`` set absolute
+        values, so obeying one twice leaves the robot as obeying it once.
+        Idempotence makes the reads, ``G`` (it moves nothing), ``L`` with an
+        absolute state and ``D,0,0`` (a stop can only leave the robot
+        stopped) safe to repeat after a failed exchange. A motion command —
+        ``C``, or ``D`` with a non-zero speed — is not repeated all the same:
+        when its exchange fails the robot may be moving while the line is bad,
+        and the safe response is to stop it and report the failure, not to
+        send it moving again (:meth:`~robot.khepera.KheperaSerial.move` does so).
 
         Examples
         --------
@@ -263,12 +281,10 @@ def encode_command(letter: str, *args: int) -> bytes:
     ...
     robot.khepera.protocol.CommandError: argument 1 of 'D' must lie in -127..127, got 500
     """
-    spec = COMMANDS.get(letter)
-    if spec is None:
-        raise CommandError(f"unknown command {letter!r}; known commands: {', '.join(COMMANDS)}")
+    spec = _spec(letter)
     for value in args:
         if isinstance(value, bool) or not isinstance(value, int):
-            raise CommandError(f"arguments of {letter!r} must be integers, got {value!r}")
+            raise CommandTypeError(f"arguments of {letter!r} must be integers, got {value!r}")
     _check_args(spec, args, b"")
     return ",".join([letter, *map(str, args)]).encode("ascii") + b"\r"
 
@@ -309,7 +325,8 @@ def parse_command(line: bytes) -> tuple[str, tuple[int, ...]]:
     ...
     robot.khepera.protocol.CommandError: command 'G' (set the position counters) takes 2 ...
     """
-    parts = line.split(b",")
+    _check_bytes(line)
+    parts = bytes(line).split(b",")
     head = parts[0]
     if len(head) != 1 or not (0x41 <= head[0] <= 0x5A):
         raise CommandError(f"unknown command {head!r}", received=line)
@@ -338,6 +355,18 @@ def format_reply(letter: str, *fields: int | str) -> bytes:
     return ",".join([letter, *map(str, fields)]).encode("ascii") + EOL
 
 
+def _spec(letter: object) -> CommandSpec:
+    spec = COMMANDS.get(letter) if isinstance(letter, str) else None
+    if spec is None:
+        raise CommandError(f"unknown command {letter!r}; known commands: {', '.join(COMMANDS)}")
+    return spec
+
+
+def _check_bytes(data: object) -> None:
+    if not isinstance(data, bytes | bytearray):
+        raise CommandTypeError(f"a line of the protocol is bytes, got {type(data).__name__}")
+
+
 def _split_reply(letter: str, data: bytes) -> list[bytes]:
     if not data.endswith(EOL):
         raise ProtocolError(f"reply to {letter!r} does not end in CR LF", received=data)
@@ -346,7 +375,7 @@ def _split_reply(letter: str, data: bytes) -> list[bytes]:
         raise ProtocolError(f"reply to {letter!r} holds more than one line", received=data)
     parts = body.split(b",")
     if parts[0] == ERROR_LETTER.encode():
-        raise ProtocolError(f"the robot answered {letter!r} with an error line", received=data)
+        raise CommandRejected(f"the robot answered {letter!r} with an error line", received=data)
     expected = letter.lower().encode("ascii")
     if parts[0] != expected:
         raise ProtocolError(
@@ -389,7 +418,8 @@ def parse_reply(letter: str, data: bytes) -> tuple[int, ...]:
     ...
     robot.errors.ProtocolError: reply to 'N' must have 8 fields, got 3; received b'n,1,2,3\\r\\n'
     """
-    spec = COMMANDS[letter]
+    spec = _spec(letter)
+    _check_bytes(data)
     if spec.fields is None:
         raise CommandError(f"the reply to {letter!r} holds versions; use parse_version_reply")
     parts = _split_reply(letter, data)
@@ -420,6 +450,7 @@ def parse_version_reply(data: bytes) -> tuple[str, str]:
     ...
     robot.errors.ProtocolError: reply to 'B' must have 2 fields, got 1; received b'b,5.02\\r\\n'
     """
+    _check_bytes(data)
     parts = _split_reply("B", data)
     if len(parts) != 2:
         raise ProtocolError(f"reply to 'B' must have 2 fields, got {len(parts)}", received=data)

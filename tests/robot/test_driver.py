@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 import serial
 
-import robot  # noqa: F401 - registers khepera-sim://
+import robot  # noqa: F401
 from robot.emulator import Faults, Firmware, SimBackend, serve_pty
 from robot.errors import ProtocolError, ProtocolTimeout, RobotError
 from robot.experiment import motion_routine
@@ -412,7 +412,9 @@ class TestMotionRoutine:
     @pytest.mark.parametrize("arena", ["I", "II"])
     def test_300_actions_through_the_url_match_the_simulator(self, arena: str) -> None:
         direct = motion_routine(KheperaSim(arena, seed=0), actions=ACTIONS_2D, steps=300, seed=1)
-        with open_robot(f"khepera-sim://?arena={arena}&seed=0&hold=0") as kh:
+        # Fresh sensor noise at every read cannot be confirmed by a second read
+        # (nor read twice without changing the noise draws): one read per state.
+        with open_robot(f"khepera-sim://?arena={arena}&seed=0&hold=0", confirm=False) as kh:
             emulated = motion_routine(kh, actions=ACTIONS_2D, steps=300, seed=1)
         assert len(emulated.rows) == 300
         assert [r.stall for r in emulated.rows] == [r.stall for r in direct.rows]
@@ -425,7 +427,7 @@ class TestMotionRoutine:
         direct = motion_routine(KheperaSim("II", seed=0), actions=ACTIONS_2D, steps=300, seed=2)
         with (
             serve_pty(KheperaSim("II", seed=0), hold_readings=False) as path,
-            open_robot(path, timing="polls", timeout=PTY_TIMEOUT) as kh,
+            open_robot(path, timing="polls", timeout=PTY_TIMEOUT, confirm=False) as kh,
         ):
             emulated = motion_routine(kh, actions=ACTIONS_2D, steps=300, seed=2)
         assert [r.stall for r in emulated.rows] == [r.stall for r in direct.rows]
@@ -441,7 +443,8 @@ class TestPorts:
         fw = Firmware(SimBackend(KheperaSim("I", seed=0)))
         with (
             serve_pty(fw) as path,
-            KheperaSerial(f"spy://{path}?file={log}", timeout=PTY_TIMEOUT) as kh,
+            # Unconfirmed, so that each call is one exchange to compare with the log.
+            KheperaSerial(f"spy://{path}?file={log}", timeout=PTY_TIMEOUT, confirm=False) as kh,
         ):
             assert kh.wheels() == (0, 0)
         sent, received = bytearray(), bytearray()

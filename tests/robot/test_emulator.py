@@ -10,8 +10,17 @@ import threading
 import pytest
 import serial
 
-import robot  # noqa: F401 - registers khepera-sim://
-from robot.emulator import Faults, Firmware, PtyServer, SimBackend, firmware_from_url, serve_pty
+import robot  # noqa: F401
+from robot.emulator import (
+    Faults,
+    Firmware,
+    PtyServer,
+    SimBackend,
+    firmware_from_url,
+    open_url,
+    registered,
+    serve_pty,
+)
 from robot.khepera import protocol as kp
 from robot.sim import KheperaSim
 
@@ -246,26 +255,66 @@ class TestURL:
         with pytest.raises((serial.SerialException, kp.CommandError), match=match):
             firmware_from_url(url)
 
-    def test_serial_for_url_after_import_robot(self) -> None:
-        with serial.serial_for_url("khepera-sim://?arena=I&seed=0", timeout=0.1) as port:
+    def test_serial_for_url_inside_registered(self) -> None:
+        before = list(serial.protocol_handler_packages)
+        with (
+            registered(),
+            serial.serial_for_url("khepera-sim://?arena=I&seed=0", timeout=0.1) as port,
+        ):
+            assert "robot.emulator" in serial.protocol_handler_packages
             port.write(b"H\r")
             assert port.read(100) == b"h,0,0\r\n"
             assert port.read(1) == b""  # nothing more will come: returns at once
             assert port.firmware is not None
         assert port.firmware is None
+        assert serial.protocol_handler_packages == before
 
-    def test_import_robot_registers_the_url_without_importing_pymunk(self) -> None:
+    def test_registered_nests_and_keeps_a_registration_it_did_not_make(self) -> None:
+        before = list(serial.protocol_handler_packages)
+        with registered():
+            with registered():
+                pass
+            assert serial.protocol_handler_packages.count("robot.emulator") == 1
+        assert serial.protocol_handler_packages == before
+        serial.protocol_handler_packages.append("robot.emulator")  # the user's own
+        try:
+            with registered():
+                pass
+            assert serial.protocol_handler_packages == [*before, "robot.emulator"]
+        finally:
+            serial.protocol_handler_packages.remove("robot.emulator")
+
+    def test_open_url_needs_the_emulator_scheme(self) -> None:
+        with open_url("khepera-sim://?seed=1", timeout=0.1) as port:
+            port.write(b"B\r")
+            assert port.read(100) == b"b,5.02,5\r\n"
+        with pytest.raises(serial.SerialException, match="expected a URL"):
+            open_url("loop://")
+
+    def test_import_robot_leaves_pyserial_alone_and_loads_no_pymunk(self) -> None:
+        # Issue 14, criterion 5: importing changes no global of another library.
         code = (
-            "import sys, serial, robot, robot.khepera, robot.emulator\n"
+            "import sys, serial\n"
+            "before = list(serial.protocol_handler_packages)\n"
+            "import robot, robot.khepera, robot.emulator, robot.errors\n"
+            "assert serial.protocol_handler_packages == before, serial.protocol_handler_packages\n"
             "assert 'pymunk' not in sys.modules, 'pymunk imported'\n"
-            "port = serial.serial_for_url('khepera-sim://?arena=I', timeout=0.1)\n"
-            "port.write(b'B\\r'); print(port.read(100))\n"
+            "try:\n"
+            "    serial.serial_for_url('khepera-sim://', do_not_open=True)\n"
+            "except ValueError:\n"
+            "    pass\n"
+            "else:\n"
+            "    raise AssertionError('khepera-sim:// is registered with pyserial')\n"
+            "from robot.khepera import KheperaSerial\n"
+            "with KheperaSerial('khepera-sim://?arena=I') as kh:\n"
+            "    print(kh.version)\n"
             "assert 'pymunk' in sys.modules\n"
+            "assert serial.protocol_handler_packages == before\n"
         )
         out = subprocess.run(
             [sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True
         )
-        assert out.stdout.strip() == repr(b"b,5.02,5\r\n")
+        assert out.stdout.strip() == repr(("5.02", "5"))
 
 
 class TestCommandLine:
