@@ -91,6 +91,7 @@ class PtyServer:
         self._wake_r, self._wake_w = os.pipe()
         self._stop = threading.Event()
         self._paused = threading.Event()
+        self._idle = threading.Event()
         self._queue: list[tuple[float, int, bytes]] = []
         self._seq = 0
         self._line_free = 0.0
@@ -124,8 +125,11 @@ class PtyServer:
         >>> server = PtyServer(Firmware(_Toy())); server.start()
         >>> server.pause_reading(); server.resume_reading(); server.close()
         """
+        self._idle.clear()
         self._paused.set()
         self._wake()
+        if self._thread.is_alive():
+            self._idle.wait(timeout=5.0)  # the thread has seen the pause: it reads no more
 
     def resume_reading(self) -> None:
         """Read the line again after :meth:`pause_reading`."""
@@ -217,11 +221,14 @@ class PtyServer:
                 wait = _IDLE_S
                 if self._queue:
                     wait = max(0.0, min(wait, self._queue[0][0] - time.monotonic()))
-                watch = [self._wake_r] if self._paused.is_set() else [self._master, self._wake_r]
+                paused = self._paused.is_set()
+                if paused:
+                    self._idle.set()
+                watch = [self._wake_r] if paused else [self._master, self._wake_r]
                 ready, _, _ = select.select(watch, [], [], wait)
                 if self._wake_r in ready:
                     os.read(self._wake_r, 64)
-                if self._master in ready:
+                if self._master in ready and not self._paused.is_set():
                     try:
                         data = os.read(self._master, 4096)
                     except OSError:  # no one holds the slave side: nothing to read

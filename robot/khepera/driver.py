@@ -807,13 +807,13 @@ class KheperaSerial(Robot):
             accepted = []
             disagree = False
             for i, v in enumerate(value):
+                disagree |= bool(votes[i]) and v not in votes[i]
                 votes[i][v] += 1
                 longest[i] = max(longest[i], len(str(v)))
                 # Bytes are lost, never added: only the longest values are candidates.
                 rivals = [(n, w) for w, n in votes[i].items() if len(str(w)) == longest[i]]
                 best_n, best = max(rivals, key=lambda r: r[0])
                 others = sum(votes[i].values()) - best_n
-                disagree |= v != best
                 if best_n - (sum(n for n, _ in rivals) - best_n) >= need and others < best_n:
                     accepted.append(best)
             if disagree:

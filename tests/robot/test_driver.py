@@ -11,10 +11,14 @@ motion routine through the emulator with the same run on the simulator
 
 from __future__ import annotations
 
+import contextlib
 import faulthandler
+import math
+import os
 import re
 import socket
 import threading
+import time
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,8 +28,8 @@ import pytest
 import serial
 
 import robot  # noqa: F401
-from robot.emulator import Faults, Firmware, SimBackend, serve_pty
-from robot.errors import ProtocolError, ProtocolTimeout, RobotError
+from robot.emulator import Faults, Firmware, PtyServer, SimBackend, serve_pty
+from robot.errors import LinkError, PortError, ProtocolError, ProtocolTimeout, RobotError
 from robot.experiment import motion_routine
 from robot.interface import ACTIONS_2D
 from robot.khepera import KheperaSerial, MotionStatus, open_robot
@@ -522,3 +526,354 @@ class TestPorts:
         assert issubclass(ProtocolTimeout, ProtocolError)
         assert issubclass(ProtocolError, RobotError)
         assert issubclass(kp.CommandError, RobotError)
+
+
+# --- the defaults accept nothing unconfirmed (issue 15) --------------------------------
+
+
+def _rewrite(
+    monkeypatch: pytest.MonkeyPatch,
+    fw: Firmware,
+    *,
+    commands: dict[bytes, bytes] | None = None,
+    replies: dict[bytes, bytes] | None = None,
+) -> None:
+    """Corrupt each given command line (obeyed as rewritten) or reply, once."""
+    commands, replies = dict(commands or {}), dict(replies or {})
+    execute = fw.execute
+
+    def corrupted(line: bytes) -> bytes:
+        line = commands.pop(line, line)
+        reply = execute(line)
+        return replies.pop(reply, reply)
+
+    monkeypatch.setattr(fw, "execute", corrupted)
+
+
+def _at_rest(fw: Firmware) -> bool:
+    return (
+        fw.status().left_mode == kp.MODE_SPEED
+        and fw._set_speeds == (0, 0)
+        and (fw.backend.speeds() == (0, 0))
+    )
+
+
+@pytest.fixture
+def kh() -> Iterator[KheperaSerial]:
+    with KheperaSerial("khepera-sim://?arena=I&noise=0", timing="polls") as driver:
+        yield driver
+
+
+class TestVerifiedSettings:
+    def test_the_defaults_confirm(self, kh: KheperaSerial) -> None:
+        assert kh.confirm and kh.agree == 2
+
+    def test_a_stop_garbled_into_another_speed_is_sent_again(
+        self, kh: KheperaSerial, monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        fw = kh.port.firmware
+        kh.set_speeds(5, 5)
+        for _ in range(10):
+            kh.status()
+        _rewrite(monkeypatch, fw, commands={b"D,0,0": b"D,8,0"})  # obeyed, answered "d"
+        kh.stop()
+        assert _at_rest(fw)
+        assert kh.stats.stop_resends == 1
+
+    def test_stop_waits_until_the_wheels_rest(self, kh: KheperaSerial) -> None:
+        fw = kh.port.firmware
+        kh.set_speeds(40, -40)
+        for _ in range(10):
+            kh.status()
+        assert fw.backend.speeds() == (40, -40)
+        kh.stop()
+        assert _at_rest(fw)
+
+    def test_a_stop_that_never_brings_the_wheels_to_rest_raises(
+        self, kh: KheperaSerial, monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        fw = kh.port.firmware
+        monkeypatch.setattr(fw.backend, "speeds", lambda: (3, 0))  # a wheel that keeps turning
+        with pytest.raises(ProtocolError, match="rest"):
+            kh.stop()
+
+    def test_a_corrupted_set_counters_is_sent_again(
+        self, kh: KheperaSerial, monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        fw = kh.port.firmware
+        _rewrite(monkeypatch, fw, commands={b"G,3376,2961": b"G,337,2961"})
+        kh.set_counters(3376, 2961)
+        assert fw.backend.wheels() == (3376, 2961)
+        assert kh.stats.counter_resends == 1
+
+    def test_counters_that_never_read_back_raise(
+        self, kh: KheperaSerial, monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        fw = kh.port.firmware
+        monkeypatch.setattr(fw.backend, "set_counters", lambda left, right: None)  # ignores G
+        with pytest.raises(ProtocolError, match="never read back"):
+            kh.set_counters(10, 20)
+        assert fw.stats.executed["G"] == kh.retries + 1
+
+    def test_a_stall_leaves_the_robot_stopped_even_when_its_stop_is_garbled(
+        self, monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        with KheperaSerial("khepera-sim://?arena=II&noise=0", timing="polls") as kh:
+            fw = kh.port.firmware
+            assert not kh.move(300, 300).stalled
+            _rewrite(monkeypatch, fw, commands={b"D,0,0": b"D,5,0"})
+            result = kh.move(300, 300)
+            assert result.stalled and result.wheels == (600, 600) == fw.backend.wheels()
+            assert _at_rest(fw)
+
+    def test_a_rejected_target_command_is_sent_again(
+        self, kh: KheperaSerial, monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        fw = kh.port.firmware
+        execute = fw.execute
+        rejected = []
+
+        def reject_first_c(line: bytes) -> bytes:
+            if line.startswith(b"C") and not rejected:
+                rejected.append(line)
+                return kp.PROTOCOL_ERROR  # not obeyed
+            return execute(line)
+
+        monkeypatch.setattr(fw, "execute", reject_first_c)
+        result = kh.move(100, 100)
+        assert rejected == [b"C,100,100"]
+        assert not result.stalled and result.wheels == (100, 100) == fw.backend.wheels()
+        assert fw.stats.executed["C"] == 1
+
+    def test_a_target_corrupted_on_the_line_raises_and_stops(
+        self, kh: KheperaSerial, monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        fw = kh.port.firmware
+        _rewrite(monkeypatch, fw, commands={b"C,100,100": b"C,190,100"})  # obeyed, answered "c"
+        with pytest.raises(ProtocolError, match="corrupted"):
+            kh.move(100, 100)
+        assert _at_rest(fw)
+
+
+class TestConfirmedReadings:
+    def test_a_lost_digit_in_the_counters_is_not_accepted(
+        self, kh: KheperaSerial, monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        fw = kh.port.firmware
+        fw.backend.set_counters(-3980, 7)
+        _rewrite(monkeypatch, fw, replies={b"h,-3980,7\r\n": b"h,-398,7\r\n"})
+        assert kh.wheels() == (-3980, 7)
+        assert kh.stats.disagreements == 1
+
+    def test_a_lost_digit_in_a_sensor_is_not_accepted(
+        self, kh: KheperaSerial, monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        fw = kh.port.firmware
+        values = (113, 20, 30, 40, 50, 60, 70, 80)
+        monkeypatch.setattr(fw, "_do_N", lambda: values)
+        good = kp.format_reply("n", *values)
+        _rewrite(monkeypatch, fw, replies={good: good.replace(b"113", b"13")})
+        assert kh.proximity() == values
+
+    def test_without_confirmation_the_lost_digit_is_accepted(
+        self, monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        # The contrast: what confirm=False (the old default) returns.
+        with KheperaSerial("khepera-sim://?noise=0", timing="polls", confirm=False) as kh:
+            fw = kh.port.firmware
+            fw.backend.set_counters(-3980, 7)
+            _rewrite(monkeypatch, fw, replies={b"h,-3980,7\r\n": b"h,-398,7\r\n"})
+            assert kh.wheels() == (-398, 7)
+
+    def test_a_known_value_needs_one_reply(self, kh: KheperaSerial) -> None:
+        fw = kh.port.firmware
+        kh.set_counters(12, 34)
+        before = fw.stats.executed["H"]
+        assert kh.wheels() == (12, 34)
+        assert fw.stats.executed["H"] == before + 1
+
+    def test_an_unknown_value_needs_two_agreeing_replies(self, kh: KheperaSerial) -> None:
+        fw = kh.port.firmware
+        fw.backend.set_counters(5, 6)
+        assert kh.wheels() == (5, 6)
+        assert fw.stats.executed["H"] == 2
+
+    def test_a_line_that_shows_corruption_asks_for_more_replies(self) -> None:
+        url = "khepera-sim://?noise=0&garble=0.02&fault_seed=5"
+        with KheperaSerial(url, timing="polls", check_version=False) as kh:
+            assert kh._votes_needed("N") == 2  # nothing seen yet
+            for _ in range(30):
+                with contextlib.suppress(ProtocolError):
+                    kh.proximity()
+            assert kh.stats.failures
+            assert 2 < kh._votes_needed("N") <= kd.MAX_VOTES
+
+
+def _defaults_soak(faults: str, *, n_commands: int, seed: int) -> dict[str, int]:
+    """Moves, stops of a turning robot, counters and sensors through a faulty line,
+    with the driver's defaults; every value compared with the emulator's truth."""
+    url = f"khepera-sim://?arena=II&seed=0&noise=0&{faults}&fault_seed={seed}"
+    rng = np.random.default_rng(seed)
+    counts = {"calls": 0, "ok": 0, "wrong": 0, "turning": 0, "raised": 0}
+    with KheperaSerial(url, timing="polls", check_version=False) as kh:
+        fw: Firmware = kh.port.firmware
+        sim = fw.backend.sim  # type: ignore[attr-defined]
+        while kh.stats.commands < n_commands:
+            op = int(rng.integers(6))
+            counts["calls"] += 1
+            try:
+                if op == 0:
+                    good = kh.wheels() == sim.wheels()
+                elif op == 1:
+                    good = kh.proximity() == sim.proximity()
+                elif op == 2:
+                    values = (int(rng.integers(-5000, 5000)), int(rng.integers(-5000, 5000)))
+                    kh.set_counters(*values)
+                    good = sim.wheels() == values
+                elif op == 3:
+                    result = kh.move(*ACTIONS_2D[int(rng.integers(6))])
+                    good = result.wheels == sim.wheels()
+                    if result.stalled and not _at_rest(fw):
+                        counts["turning"] += 1
+                elif op == 4:
+                    good = kh.speeds() == fw.backend.speeds()
+                else:
+                    with contextlib.suppress(ProtocolError):
+                        kh.set_speeds(int(rng.integers(1, 30)), int(rng.integers(-30, 30)))
+                        for _ in range(5):
+                            kh.status()
+                    kh.stop()
+                    good = _at_rest(fw)
+                    counts["turning"] += not good
+            except ProtocolError:
+                counts["raised"] += 1
+                continue
+            counts["ok" if good else "wrong"] += 1
+        counts["dropped"] = fw.stats.dropped_in + fw.stats.dropped_out
+        counts["garbled"] = fw.stats.garbled_in + fw.stats.garbled_out
+    return counts
+
+
+@pytest.mark.usefixtures("no_hang")
+class TestDefaultsSoak:
+    @pytest.mark.parametrize(
+        ("faults", "seed"),
+        [
+            ("garble=0.01&drop=0.01", 1),
+            ("garble=0.05", 2),
+            ("drop=0.05", 3),
+        ],
+    )
+    def test_no_wrong_value_and_no_turning_robot(self, faults: str, seed: int) -> None:
+        counts = _defaults_soak(faults, n_commands=2_000, seed=seed)
+        assert counts["wrong"] == 0
+        assert counts["turning"] == 0
+        assert counts["ok"] + counts["raised"] == counts["calls"]
+        assert counts["ok"] > counts["calls"] // 2  # the line still does its work
+        assert counts["garbled"] + counts["dropped"] > 0
+
+
+# --- the line fails: every failure a ProtocolError, its cause chained (issue 15, item 7) ---
+
+
+class TestBrokenLines:
+    def test_a_peer_that_hangs_up_is_a_link_error(self) -> None:
+        server = PtyServer(Firmware(SimBackend(KheperaSim("I", seed=0))))
+        server.start()
+        try:
+            with KheperaSerial(server.path, timeout=PTY_TIMEOUT) as kh:
+                assert kh.wheels() == (0, 0)
+                server.hang_up()
+                with pytest.raises(LinkError) as info:
+                    kh.wheels()
+                assert isinstance(info.value.__cause__, OSError)  # EIO, or pyserial's wrapper
+                assert kh.stats.raised == 1
+        finally:
+            server.close()
+
+    def test_a_peer_that_stops_reading_is_a_protocol_timeout(self) -> None:
+        server = PtyServer(Firmware(SimBackend(KheperaSim("I", seed=0))))
+        server.start()
+        try:
+            with KheperaSerial(server.path, timeout=0.2, retries=1) as kh:
+                server.pause_reading()
+                # Fill the terminal's buffers until writes stay refused (the
+                # kernel moves bytes between its buffers for a while after a refusal).
+                filled, refused = 0, 0
+                while refused < 5 and filled < 10**8:
+                    try:
+                        filled += os.write(kh.port.fd, b"," * 4096)
+                        refused = 0
+                    except BlockingIOError:
+                        refused += 1
+                        time.sleep(0.05)
+                assert filled > 0
+                with pytest.raises(ProtocolTimeout) as info:
+                    kh.set_led(0, 1)
+                assert isinstance(info.value.__cause__, serial.SerialTimeoutException)
+                assert "stopped reading" in str(info.value)
+        finally:
+            server.close()
+
+    def test_a_closed_port_is_a_link_error(self) -> None:
+        kh = KheperaSerial("khepera-sim://", timing="polls")
+        kh.close()
+        with pytest.raises(LinkError) as info:
+            kh.wheels()
+        assert isinstance(info.value.__cause__, serial.SerialException)
+
+
+class TestOpening:
+    @pytest.mark.parametrize("url", ["bogus://x", "/dev/no-such-khepera", "socket://"])
+    def test_a_port_that_does_not_open_is_a_port_error(self, url: str) -> None:
+        with pytest.raises(PortError, match="cannot open") as info:
+            open_robot(url)
+        assert isinstance(info.value, ProtocolError) and isinstance(info.value, ValueError)
+        assert info.value.__cause__ is not None
+
+    @pytest.mark.parametrize(
+        ("options", "error"),
+        [
+            ({"timeout": float("inf")}, ValueError),
+            ({"timeout": float("nan")}, ValueError),
+            ({"timeout": True}, TypeError),
+            ({"poll_period": -1.0}, ValueError),
+            ({"retries": 2.0}, TypeError),
+            ({"retries": 10**6}, ValueError),
+            ({"confirm": "yes"}, TypeError),
+            ({"confirm": 99}, ValueError),
+            ({"baudrate": "9600"}, TypeError),
+            ({"baudrate": 0}, ValueError),
+            ({"command_timeout": 3.0}, TypeError),
+        ],
+    )
+    def test_bad_options_are_command_errors(self, options: dict, error: type) -> None:
+        with pytest.raises(kp.CommandError) as info:
+            KheperaSerial("khepera-sim://", **options)
+        assert isinstance(info.value, error) and isinstance(info.value, RobotError)
+
+    def test_an_unknown_serial_option_is_a_port_error(self) -> None:
+        with pytest.raises(PortError, match="no_such_option"):
+            KheperaSerial("khepera-sim://", no_such_option=1)
+
+    def test_bad_arguments_are_command_errors(self, kh: KheperaSerial) -> None:
+        for call, error in [
+            (lambda: KheperaSerial(None), TypeError),  # type: ignore[arg-type]
+            (lambda: open_robot(3), TypeError),  # type: ignore[arg-type]
+            (lambda: kh.move("100", 0), TypeError),  # type: ignore[arg-type]
+            (lambda: kh.move(2**31, 0), ValueError),
+            (lambda: kh.set_counters(0.5, 0), TypeError),  # type: ignore[arg-type]
+            (lambda: kh.set_speeds(128, 0), ValueError),
+            (lambda: kh.set_led(3, 1), ValueError),
+        ]:
+            with pytest.raises(kp.CommandError) as info:
+                call()
+            assert isinstance(info.value, error)
+        assert kh.wheels() == (0, 0)  # nothing was sent that moved it
+
+    def test_a_bad_command_timeout_is_a_command_error(self) -> None:
+        with (
+            KheperaSerial("khepera-sim://", command_timeout=lambda m1, m2: math.nan) as kh,
+            pytest.raises(kp.CommandError, match="command_timeout"),
+        ):
+            kh.move(10, 10)

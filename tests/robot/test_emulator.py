@@ -107,6 +107,24 @@ class TestInterpreter:
         assert sim.wheels() == (300, 300)
         assert sim.time < 1.0  # stepped only until on target
 
+    def test_a_stopped_robot_runs_until_its_wheels_rest(self) -> None:
+        fw = _firmware()
+        sim = fw.backend.sim  # type: ignore[attr-defined]
+        _replies(fw, b"D,10,10\r" + b"K\r" * 5)
+        assert _replies(fw, b"E\r") == [b"e,10,10\r\n"]
+        _replies(fw, b"D,0,0\r")
+        assert _replies(fw, b"E\r") == [b"e,10,10\r\n"]  # no time has passed yet
+        t = sim.time
+        _replies(fw, b"K\r")
+        assert sim.time > t  # still turning: the poll runs the robot on
+        for _ in range(100):
+            if _replies(fw, b"K\rE\r")[1] == b"e,0,0\r\n":
+                break
+        assert _replies(fw, b"E\r") == [b"e,0,0\r\n"]
+        t = sim.time
+        _replies(fw, b"K\rK\r")
+        assert sim.time == t  # at rest: nothing moves
+
     def test_a_longer_poll_period(self) -> None:
         fw = _firmware(poll_dt=0.1)
         _replies(fw, b"D,10,10\rK\r")
@@ -218,6 +236,34 @@ class TestPseudoTerminal:
         ):
             port.write(b"B\r")
             assert port.read(100)[:10] != b"b,5.02,5\r\n"
+
+    def test_a_peer_that_hangs_up(self) -> None:
+        server = PtyServer(_firmware())
+        server.start()
+        try:
+            with serial.Serial(server.path, 9600, stopbits=2, timeout=1) as port:
+                port.write(b"H\r")
+                assert port.readline() == b"h,0,0\r\n"
+                server.hang_up()
+                with pytest.raises(OSError):  # EIO, or pyserial's SerialException for it
+                    port.write(b"H\r")
+                    port.read(10)
+        finally:
+            server.close()
+
+    def test_a_peer_that_pauses_reading(self) -> None:
+        server = PtyServer(_firmware())
+        server.start()
+        try:
+            with serial.Serial(server.path, 9600, stopbits=2, timeout=0.2) as port:
+                server.pause_reading()
+                port.write(b"H\r")
+                assert port.read(10) == b""  # not read, not answered
+                server.resume_reading()
+                port.timeout = 5
+                assert port.readline() == b"h,0,0\r\n"  # read once reading resumes
+        finally:
+            server.close()
 
     def test_needs_a_robot(self) -> None:
         with pytest.raises(kp.CommandError, match="serve_pty needs"), serve_pty(object()):

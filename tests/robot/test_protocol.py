@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from robot.errors import ProtocolError
+from robot.errors import CommandRejected, ProtocolError, RobotError
 from robot.khepera import protocol as kp
 
 # A well-formed reply to each command, as the firmware sends it.
@@ -208,3 +208,58 @@ class TestProperties:
 def test_wire_time_counts_eleven_bits_a_byte() -> None:
     assert kp.wire_time(9600, baudrate=9600) == pytest.approx(11.0)
     assert kp.wire_time(3) == pytest.approx(33 / 9600)
+
+
+class TestErrorsOfTheBoundary:
+    def test_an_error_line_is_a_rejected_command(self) -> None:
+        for line in (kp.PROTOCOL_ERROR, kp.UNKNOWN_COMMAND):
+            with pytest.raises(CommandRejected, match="error line") as info:
+                kp.parse_reply("C", line)
+            assert info.value.received == line
+            assert isinstance(info.value, ProtocolError)
+
+    @pytest.mark.parametrize(
+        ("call", "error"),
+        [
+            (lambda: kp.encode_command("H", 1.0), TypeError),
+            (lambda: kp.encode_command("C", None, 1), TypeError),
+            (lambda: kp.encode_command(None), ValueError),  # type: ignore[arg-type]
+            (lambda: kp.parse_reply("X", b"x\r\n"), ValueError),
+            (lambda: kp.parse_reply(["H"], b"h,1,2\r\n"), ValueError),  # type: ignore[arg-type]
+            (lambda: kp.parse_reply("H", "h,1,2\r\n"), TypeError),  # type: ignore[arg-type]
+            (lambda: kp.parse_version_reply(None), TypeError),  # type: ignore[arg-type]
+            (lambda: kp.parse_command("H"), TypeError),  # type: ignore[arg-type]
+        ],
+    )
+    def test_bad_arguments_raise_command_errors(self, call: object, error: type) -> None:
+        with pytest.raises(kp.CommandError) as info:
+            call()  # type: ignore[operator]
+        assert isinstance(info.value, error) and isinstance(info.value, RobotError)
+
+
+@st.composite
+def _reply_and_position(draw: st.DrawFn) -> tuple[str, bytes, int]:
+    letter = draw(st.sampled_from(["E", "H", "K", "N", "O"]))
+    spec = kp.COMMANDS[letter]
+    assert spec.fields is not None
+    values = [draw(st.integers(lo, hi)) for lo, hi in spec.fields]
+    data = kp.format_reply(letter.lower(), *values)
+    return letter, data, draw(st.integers(0, len(data) - 1))
+
+
+class TestLostBytes:
+    @given(_reply_and_position())
+    def test_a_lost_byte_is_rejected_or_shortens_a_field(
+        self, case: tuple[str, bytes, int]
+    ) -> None:
+        # Why the driver's consensus trusts the longest value seen for a field:
+        # a reply that lost a byte and still parses has a field that got shorter.
+        letter, data, i = case
+        good = kp.parse_reply(letter, data)
+        try:
+            lost = kp.parse_reply(letter, data[:i] + data[i + 1 :])
+        except ProtocolError:
+            return
+        shorter = [len(str(a)) < len(str(b)) for a, b in zip(lost, good, strict=True)]
+        assert sum(shorter) == 1
+        assert all(a == b for a, b, s in zip(lost, good, shorter, strict=True) if not s)
