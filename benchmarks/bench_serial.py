@@ -25,7 +25,6 @@ import logging
 import time
 from collections.abc import Callable
 
-import robot  # noqa: F401
 from robot.emulator import serve_pty
 from robot.khepera import KheperaSerial
 from robot.khepera import protocol as kp

@@ -14,8 +14,9 @@ stop and every stalled move:
 - ``wrong``: values returned that differ from the truth (must be 0);
 - ``turning``: ``stop()`` or a stalled ``move()`` returned while the robot
   still held a non-zero set speed or a wheel still turned (must be 0);
-- ``hangs``: calls that took longer than ``--hang`` seconds (must be 0);
-  a real hang ends the run with the stacks dumped after ``--hang * 10``;
+- ``hangs``: calls that took longer than ``--hang`` seconds (must be 0;
+  ``max s`` is the longest call);
+  a call that really hangs ends the run with its stack after ``--hang * 10``;
 - ``raised``: calls that raised :class:`~robot.errors.ProtocolError`, the
   allowed outcome when retries do not mend the line.
 
@@ -99,11 +100,15 @@ def soak(
             op = OPS[int(rng.choice(len(OPS), p=p))]
             tally.calls += 1
             t0 = time.perf_counter()
+            # A last guard: a call that really hangs ends the run with its stack.
+            faulthandler.dump_traceback_later(10 * hang_s, exit=True)
             try:
                 good = _run(op, kh, fw, sim, rng, tally)
             except ProtocolError:
                 tally.raised += 1
                 good = None
+            finally:
+                faulthandler.cancel_dump_traceback_later()
             took = time.perf_counter() - t0
             tally.longest = max(tally.longest, took)
             if took > hang_s:
@@ -175,7 +180,6 @@ def main() -> None:
                         help="skip the confirm=False runs")  # fmt: skip
     args = parser.parse_args()
     logging.basicConfig(level=logging.CRITICAL)
-    faulthandler.dump_traceback_later(args.hang * 10, repeat=True, exit=True)
 
     lines = [("clean", "")]
     for rate in args.rates:
@@ -187,7 +191,8 @@ def main() -> None:
         ]
     head = (
         f"{'line (both directions)':<24}{'driver':>9}{'calls':>7}{'ok':>7}{'raised':>7}"
-        f"{'wrong':>6}{'turning':>8}{'hangs':>6}{'exch/cmd':>9}{'cmd/s':>8}{'ratio':>7}"
+        f"{'wrong':>6}{'turning':>8}{'hangs':>6}{'max s':>7}{'exch/cmd':>9}{'cmd/s':>8}"
+        f"{'ratio':>7}"
     )
     print(head)
     clean_rate = 0.0
@@ -204,11 +209,10 @@ def main() -> None:
             ratio = tally.rate / clean_rate if clean_rate else float("nan")
             print(
                 f"{label:<24}{driver:>9}{tally.calls:>7}{tally.ok:>7}{tally.raised:>7}"
-                f"{tally.wrong:>6}{tally.turning:>8}{tally.hangs:>6}"
+                f"{tally.wrong:>6}{tally.turning:>8}{tally.hangs:>6}{tally.longest:>7.2f}"
                 f"{tally.exchanges / tally.commands:>9.2f}{tally.rate:>8.0f}{ratio:>7.2f}",
                 flush=True,
             )
-    faulthandler.cancel_dump_traceback_later()
 
 
 if __name__ == "__main__":

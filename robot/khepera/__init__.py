@@ -7,12 +7,19 @@ package imports pyserial, not the simulator.
 """
 
 from robot.khepera.driver import KheperaSerial, LinkStats, open_robot
-from robot.khepera.protocol import COMMANDS, CommandError, CommandSpec, MotionStatus
+from robot.khepera.protocol import (
+    COMMANDS,
+    CommandError,
+    CommandSpec,
+    CommandTypeError,
+    MotionStatus,
+)
 
 __all__ = [
     "COMMANDS",
     "CommandError",
     "CommandSpec",
+    "CommandTypeError",
     "KheperaSerial",
     "LinkStats",
     "MotionStatus",

@@ -27,7 +27,6 @@ import numpy as np
 import pytest
 import serial
 
-import robot  # noqa: F401
 from robot.emulator import Faults, Firmware, PtyServer, SimBackend, serve_pty
 from robot.errors import LinkError, PortError, ProtocolError, ProtocolTimeout, RobotError
 from robot.experiment import motion_routine

@@ -10,7 +10,6 @@ import threading
 import pytest
 import serial
 
-import robot  # noqa: F401
 from robot.emulator import (
     Faults,
     Firmware,
