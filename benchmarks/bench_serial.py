@@ -8,6 +8,12 @@ no driver on such a line can exceed ``baud / (11 × bytes per exchange)``
 commands per second. The ratio ours / limit says how much the driver, the
 terminal layer and the emulator's thread add on top (1.0 is the wire alone).
 
+The driver is opened with ``confirm=False``, so that a command is one
+exchange and the rate compares with the wire limit; with its defaults a
+reading of an unknown value takes at least two exchanges (consensus), which
+halves these rates on a clean line (``benchmarks/soak_serial.py`` measures
+the defaults on faulty lines).
+
 For reference it also prints the rate with no wire delay at all, over the
 pseudo-terminal and through the in-process URL handler: the driver's own
 overhead per command.
@@ -67,7 +73,7 @@ def bench(bauds: list[int], seconds: float) -> None:
         sizes = _reply_bytes(sim)
         with (
             serve_pty(sim, wire_delay=True, baudrate=baud) as path,
-            KheperaSerial(path, baudrate=baud, timing="polls") as kh,
+            KheperaSerial(path, baudrate=baud, timing="polls", confirm=False) as kh,
         ):
             for letter in MIX:
                 n, t = _rate(_commands(kh, letter), seconds)
@@ -85,10 +91,10 @@ def bench(bauds: list[int], seconds: float) -> None:
     ):
         sim = KheperaSim("I", seed=0, noise=0.0)
         if opener == "pty":
-            with serve_pty(sim) as path, KheperaSerial(path, timing="polls") as kh:
+            with serve_pty(sim) as path, KheperaSerial(path, timing="polls", confirm=False) as kh:
                 n, t = _rate(kh.wheels, seconds)
         else:
-            with KheperaSerial("khepera-sim://?noise=0", timing="polls") as kh:
+            with KheperaSerial("khepera-sim://?noise=0", timing="polls", confirm=False) as kh:
                 n, t = _rate(kh.wheels, seconds)
         print(f"{label:<28}{'H':>4}{'':>7}{n / t:>12.1f}{'-':>13}{'-':>7}")
 

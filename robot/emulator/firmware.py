@@ -130,12 +130,16 @@ class Faults:
     unknown: frozenset[str] = frozenset()
 
     def __post_init__(self) -> None:
+        for name in ("drop", "garble", "delay", "delay_s"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise kp.CommandTypeError(f"fault option {name} must be a number, got {value!r}")
         for name in ("drop", "garble", "delay"):
             value = getattr(self, name)
             if not 0.0 <= value <= 1.0:
                 raise kp.CommandError(f"fault rate {name} must lie in [0, 1], got {value}")
-        if self.delay_s < 0:
-            raise kp.CommandError(f"delay_s must be >= 0, got {self.delay_s}")
+        if not 0 <= self.delay_s < float("inf"):
+            raise kp.CommandError(f"delay_s must be finite and >= 0, got {self.delay_s}")
         object.__setattr__(self, "unknown", frozenset(self.unknown))
 
     @property

@@ -107,6 +107,9 @@ ON_TARGET_PULSES = 5
 #: Robot seconds the wheels may take to come to rest after a stop before
 #: :meth:`KheperaSerial.stop` gives up.
 STOP_TIMEOUT_S = 2.0
+#: Status polls early in a move that also read the counters, to check the
+#: target the robot holds (a corrupted ``C`` is corrected before it goes far).
+VERIFY_POLLS = 5
 #: Consecutive status-and-speed readings at rest that confirm a stop.
 STILL_READINGS = 2
 #: The chance of accepting a wrong reading the consensus aims below, per read.
@@ -177,6 +180,8 @@ class LinkStats:
     stop_resends: int = 0
     #: ``G`` commands sent again because the counters did not read back as set.
     counter_resends: int = 0
+    #: ``C`` commands sent again because the robot held another target.
+    target_resends: int = 0
     #: Calls of the driver's commands that raised after all allowed attempts.
     raised: int = 0
 
@@ -693,7 +698,9 @@ class KheperaSerial(Robot):
         On target the counters must equal the target less the status's
         position errors; a corrupted reply cannot make the two agree. Two
         pairs of replies agreeing on another target mean the robot holds
-        one: the target command was corrupted on its way.
+        one: the target command was corrupted on its way. Early in the move
+        (the first :data:`VERIFY_POLLS` polls) that sends the target again;
+        at rest it raises.
         """
         polls_only = self.timing == "polls"
         budget = math.ceil(limit / self.poll_period - 1e-9)
@@ -701,10 +708,37 @@ class KheperaSerial(Robot):
         polls = 0
         elsewhere: tuple[int, int] | None = None
         status: kp.MotionStatus | None = None
+        checks, resends = VERIFY_POLLS, 0
+        aimed: tuple[int, int] | None = None
         while polls < budget if polls_only else time.monotonic() < deadline:
             polls += 1
             status = kp.MotionStatus(*self._sample("K"))
             errors = (status.left_error, status.right_error)
+            if checks and (status.left_mode, status.right_mode) == (kp.MODE_POSITION,) * 2:
+                # Early in the move: the target the robot holds is its counters
+                # plus the position errors (H steps nothing, so the pair is one state).
+                left, right = self._sample("H")
+                aim = (int(left) + errors[0], int(right) + errors[1])
+                if aim == target:
+                    checks = 0
+                elif aim == aimed:
+                    # Two pairs agree on another target: the C arrived corrupted
+                    # and was obeyed. Sending the right absolute target corrects
+                    # the course; it is not a blind repeat of a failed exchange.
+                    if resends >= self.retries:
+                        self._give_up(
+                            f"the robot holds the target {aim}, not {target}, after "
+                            f"{resends + 1} target commands"
+                        )
+                    resends += 1
+                    self.stats.target_resends += 1
+                    logger.info("the robot holds the target %s, not %s: sent again", aim, target)
+                    self._one("C", kp.encode_command("C", *target), _parser("C"), repeat=False)
+                    checks, aimed = VERIFY_POLLS, None
+                    continue
+                else:
+                    aimed = aim
+                    checks -= 1
             if not (
                 status.on_target
                 and (status.left_mode, status.right_mode) == (kp.MODE_POSITION, kp.MODE_POSITION)

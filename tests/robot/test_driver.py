@@ -644,11 +644,33 @@ class TestVerifiedSettings:
         assert not result.stalled and result.wheels == (100, 100) == fw.backend.wheels()
         assert fw.stats.executed["C"] == 1
 
-    def test_a_target_corrupted_on_the_line_raises_and_stops(
+    def test_a_target_corrupted_on_the_line_is_corrected(
         self, kh: KheperaSerial, monkeypatch: pytest.MonkeyPatch
     ) -> None:
         fw = kh.port.firmware
         _rewrite(monkeypatch, fw, commands={b"C,100,100": b"C,190,100"})  # obeyed, answered "c"
+        result = kh.move(100, 100)
+        assert not result.stalled and result.wheels == (100, 100) == fw.backend.wheels()
+        assert kh.stats.target_resends == 1 and fw.stats.executed["C"] == 2
+
+    def test_a_target_always_corrupted_raises_and_stops(
+        self, kh: KheperaSerial, monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        fw = kh.port.firmware
+        execute = fw.execute
+        monkeypatch.setattr(fw, "execute", lambda line: execute(line.replace(b"C,100", b"C,190")))
+        with pytest.raises(ProtocolError, match="holds the target"):
+            kh.move(100, 100)
+        assert fw.stats.executed["C"] == kh.retries + 1
+        assert _at_rest(fw)
+
+    def test_a_robot_at_rest_at_another_target_raises(
+        self, kh: KheperaSerial, monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        # Reaching the wrong target before the early checks see it: a raise, not a value.
+        fw = kh.port.firmware
+        monkeypatch.setattr(kd, "VERIFY_POLLS", 0)
+        _rewrite(monkeypatch, fw, commands={b"C,100,100": b"C,110,100"})
         with pytest.raises(ProtocolError, match="corrupted"):
             kh.move(100, 100)
         assert _at_rest(fw)

@@ -160,6 +160,12 @@ class TestFaults:
             Faults(drop=1.5)
         with pytest.raises(kp.CommandError, match="delay_s"):
             Faults(delay_s=-1)
+        with pytest.raises(kp.CommandError, match="delay_s"):
+            Faults(delay_s=float("inf"))  # a reply held back for ever
+        with pytest.raises(kp.CommandTypeError, match="garble"):
+            Faults(garble="0.1")  # type: ignore[arg-type]
+        with pytest.raises(kp.CommandError, match="drop"):
+            Faults(drop=float("nan"))
 
     def test_garbled_and_dropped_bytes_at_their_rates(self) -> None:
         fw = _firmware(faults=Faults(drop=0.05, garble=0.05, to_robot=False), seed=3)
