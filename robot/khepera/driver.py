@@ -20,9 +20,11 @@ digit lost from ``113`` reads ``13``, a garbled ``D,0,0`` arrives as
   robot's state back: after ``D,0,0`` the status (``K``) and the speeds
   (``E``) until both wheels rest at set speed zero, sending the stop again if
   the robot holds another speed; after ``G`` the counters (``H``) until they
-  read as set; a move ends only when the status says on target *and* the
-  counters equal the target less the status's position error — two replies
-  in different digits that a corruption cannot make agree;
+  read as set; early in a move, the target the robot holds (the counters
+  plus the status's position errors), sending the target again if it was
+  corrupted on its way; a move ends only when the status says on target
+  *and* the counters equal the target less the status's position error —
+  two replies in different digits that a corruption cannot make agree;
 * a reading with no value to check it against is accepted by consensus of
   several replies, field by field: a field's value needs more agreeing
   replies than disagreeing ones, by a margin that grows with the corruption
@@ -833,8 +835,12 @@ class KheperaSerial(Robot):
                     raise value
                 continue
             failed = 0
-            if expect is not None and value == expect:
-                return value  # what the robot must hold: no corruption yields exactly it
+            if expect is not None and value == expect and votes is None:
+                # What the robot must hold, in the first good reply: a corruption
+                # of another value yields exactly it only by a specific garble
+                # (chance about q/255). Once a reply has said otherwise, the
+                # expected value is one vote among the others.
+                return value
             if votes is None:
                 votes = [Counter() for _ in value]
                 longest = [0] * len(value)

@@ -713,6 +713,22 @@ class TestConfirmedReadings:
         assert kh.wheels() == (12, 34)
         assert fw.stats.executed["H"] == before + 1
 
+    def test_an_expected_value_once_contradicted_needs_a_consensus(
+        self, kh: KheperaSerial, monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        fw = kh.port.firmware
+        kh.set_counters(0, 0)  # the driver now expects (0, 0)
+        fw.backend.set_counters(3, 0)  # the robot holds other counters
+        execute = fw.execute
+        replies = iter([None, b"h,0,0\r\n"])  # the second H reply garbled into the expected
+
+        def garble_second(line: bytes) -> bytes:
+            reply = execute(line)
+            return (next(replies, None) or reply) if line == b"H" else reply
+
+        monkeypatch.setattr(fw, "execute", garble_second)
+        assert kh.wheels() == (3, 0)
+
     def test_an_unknown_value_needs_two_agreeing_replies(self, kh: KheperaSerial) -> None:
         fw = kh.port.firmware
         fw.backend.set_counters(5, 6)
