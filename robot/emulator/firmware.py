@@ -130,12 +130,16 @@ class Faults:
     unknown: frozenset[str] = frozenset()
 
     def __post_init__(self) -> None:
+        for name in ("drop", "garble", "delay", "delay_s"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise kp.CommandTypeError(f"fault option {name} must be a number, got {value!r}")
         for name in ("drop", "garble", "delay"):
             value = getattr(self, name)
             if not 0.0 <= value <= 1.0:
                 raise kp.CommandError(f"fault rate {name} must lie in [0, 1], got {value}")
-        if self.delay_s < 0:
-            raise kp.CommandError(f"delay_s must be >= 0, got {self.delay_s}")
+        if not 0 <= self.delay_s < float("inf"):
+            raise kp.CommandError(f"delay_s must be finite and >= 0, got {self.delay_s}")
         object.__setattr__(self, "unknown", frozenset(self.unknown))
 
     @property
@@ -411,8 +415,8 @@ class Firmware:
         """Run the motion controller: one poll's worth of time, or the wall time since last.
 
         A position move steps until both wheels are on target and no further;
-        a robot at rest is not stepped (nothing moves it, as on the simulator
-        between two of its moves).
+        a stopped robot steps until its wheels are at rest; a robot at rest is
+        not stepped (nothing moves it, as on the simulator between two of its moves).
         """
         dt = self.backend.dt
         if self.realtime:
@@ -423,7 +427,9 @@ class Firmware:
             if self.backend.on_target():
                 self._carry = 0.0
                 return
-        elif self._set_speeds == (0, 0):
+        elif self._set_speeds == (0, 0) and self.backend.speeds() == (0, 0):
+            # Stopped and at rest. A robot told to stop while it turns still
+            # runs until its wheels come to rest, so a driver can see the stop work.
             self._carry = 0.0
             return
         if self.realtime:

@@ -10,8 +10,16 @@ import threading
 import pytest
 import serial
 
-import robot  # noqa: F401 - registers khepera-sim://
-from robot.emulator import Faults, Firmware, PtyServer, SimBackend, firmware_from_url, serve_pty
+from robot.emulator import (
+    Faults,
+    Firmware,
+    PtyServer,
+    SimBackend,
+    firmware_from_url,
+    open_url,
+    registered,
+    serve_pty,
+)
 from robot.khepera import protocol as kp
 from robot.sim import KheperaSim
 
@@ -98,6 +106,24 @@ class TestInterpreter:
         assert sim.wheels() == (300, 300)
         assert sim.time < 1.0  # stepped only until on target
 
+    def test_a_stopped_robot_runs_until_its_wheels_rest(self) -> None:
+        fw = _firmware()
+        sim = fw.backend.sim  # type: ignore[attr-defined]
+        _replies(fw, b"D,10,10\r" + b"K\r" * 5)
+        assert _replies(fw, b"E\r") == [b"e,10,10\r\n"]
+        _replies(fw, b"D,0,0\r")
+        assert _replies(fw, b"E\r") == [b"e,10,10\r\n"]  # no time has passed yet
+        t = sim.time
+        _replies(fw, b"K\r")
+        assert sim.time > t  # still turning: the poll runs the robot on
+        for _ in range(100):
+            if _replies(fw, b"K\rE\r")[1] == b"e,0,0\r\n":
+                break
+        assert _replies(fw, b"E\r") == [b"e,0,0\r\n"]
+        t = sim.time
+        _replies(fw, b"K\rK\r")
+        assert sim.time == t  # at rest: nothing moves
+
     def test_a_longer_poll_period(self) -> None:
         fw = _firmware(poll_dt=0.1)
         _replies(fw, b"D,10,10\rK\r")
@@ -134,6 +160,12 @@ class TestFaults:
             Faults(drop=1.5)
         with pytest.raises(kp.CommandError, match="delay_s"):
             Faults(delay_s=-1)
+        with pytest.raises(kp.CommandError, match="delay_s"):
+            Faults(delay_s=float("inf"))  # a reply held back for ever
+        with pytest.raises(kp.CommandTypeError, match="garble"):
+            Faults(garble="0.1")  # type: ignore[arg-type]
+        with pytest.raises(kp.CommandError, match="drop"):
+            Faults(drop=float("nan"))
 
     def test_garbled_and_dropped_bytes_at_their_rates(self) -> None:
         fw = _firmware(faults=Faults(drop=0.05, garble=0.05, to_robot=False), seed=3)
@@ -210,6 +242,34 @@ class TestPseudoTerminal:
             port.write(b"B\r")
             assert port.read(100)[:10] != b"b,5.02,5\r\n"
 
+    def test_a_peer_that_hangs_up(self) -> None:
+        server = PtyServer(_firmware())
+        server.start()
+        try:
+            with serial.Serial(server.path, 9600, stopbits=2, timeout=1) as port:
+                port.write(b"H\r")
+                assert port.readline() == b"h,0,0\r\n"
+                server.hang_up()
+                with pytest.raises(OSError):  # EIO, or pyserial's SerialException for it
+                    port.write(b"H\r")
+                    port.read(10)
+        finally:
+            server.close()
+
+    def test_a_peer_that_pauses_reading(self) -> None:
+        server = PtyServer(_firmware())
+        server.start()
+        try:
+            with serial.Serial(server.path, 9600, stopbits=2, timeout=0.2) as port:
+                server.pause_reading()
+                port.write(b"H\r")
+                assert port.read(10) == b""  # not read, not answered
+                server.resume_reading()
+                port.timeout = 5
+                assert port.readline() == b"h,0,0\r\n"  # read once reading resumes
+        finally:
+            server.close()
+
     def test_needs_a_robot(self) -> None:
         with pytest.raises(kp.CommandError, match="serve_pty needs"), serve_pty(object()):
             pass  # pragma: no cover
@@ -246,26 +306,66 @@ class TestURL:
         with pytest.raises((serial.SerialException, kp.CommandError), match=match):
             firmware_from_url(url)
 
-    def test_serial_for_url_after_import_robot(self) -> None:
-        with serial.serial_for_url("khepera-sim://?arena=I&seed=0", timeout=0.1) as port:
+    def test_serial_for_url_inside_registered(self) -> None:
+        before = list(serial.protocol_handler_packages)
+        with (
+            registered(),
+            serial.serial_for_url("khepera-sim://?arena=I&seed=0", timeout=0.1) as port,
+        ):
+            assert "robot.emulator" in serial.protocol_handler_packages
             port.write(b"H\r")
             assert port.read(100) == b"h,0,0\r\n"
             assert port.read(1) == b""  # nothing more will come: returns at once
             assert port.firmware is not None
         assert port.firmware is None
+        assert serial.protocol_handler_packages == before
 
-    def test_import_robot_registers_the_url_without_importing_pymunk(self) -> None:
+    def test_registered_nests_and_keeps_a_registration_it_did_not_make(self) -> None:
+        before = list(serial.protocol_handler_packages)
+        with registered():
+            with registered():
+                pass
+            assert serial.protocol_handler_packages.count("robot.emulator") == 1
+        assert serial.protocol_handler_packages == before
+        serial.protocol_handler_packages.append("robot.emulator")  # the user's own
+        try:
+            with registered():
+                pass
+            assert serial.protocol_handler_packages == [*before, "robot.emulator"]
+        finally:
+            serial.protocol_handler_packages.remove("robot.emulator")
+
+    def test_open_url_needs_the_emulator_scheme(self) -> None:
+        with open_url("khepera-sim://?seed=1", timeout=0.1) as port:
+            port.write(b"B\r")
+            assert port.read(100) == b"b,5.02,5\r\n"
+        with pytest.raises(serial.SerialException, match="expected a URL"):
+            open_url("loop://")
+
+    def test_import_robot_leaves_pyserial_alone_and_loads_no_pymunk(self) -> None:
+        # Issue 14, criterion 5: importing changes no global of another library.
         code = (
-            "import sys, serial, robot, robot.khepera, robot.emulator\n"
+            "import sys, serial\n"
+            "before = list(serial.protocol_handler_packages)\n"
+            "import robot, robot.khepera, robot.emulator, robot.errors\n"
+            "assert serial.protocol_handler_packages == before, serial.protocol_handler_packages\n"
             "assert 'pymunk' not in sys.modules, 'pymunk imported'\n"
-            "port = serial.serial_for_url('khepera-sim://?arena=I', timeout=0.1)\n"
-            "port.write(b'B\\r'); print(port.read(100))\n"
+            "try:\n"
+            "    serial.serial_for_url('khepera-sim://', do_not_open=True)\n"
+            "except ValueError:\n"
+            "    pass\n"
+            "else:\n"
+            "    raise AssertionError('khepera-sim:// is registered with pyserial')\n"
+            "from robot.khepera import KheperaSerial\n"
+            "with KheperaSerial('khepera-sim://?arena=I') as kh:\n"
+            "    print(kh.version)\n"
             "assert 'pymunk' in sys.modules\n"
+            "assert serial.protocol_handler_packages == before\n"
         )
         out = subprocess.run(
             [sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True
         )
-        assert out.stdout.strip() == repr(b"b,5.02,5\r\n")
+        assert out.stdout.strip() == repr(("5.02", "5"))
 
 
 class TestCommandLine:
