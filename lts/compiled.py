@@ -23,6 +23,7 @@ from lts.errors import LtsError
 __all__ = ["CompiledLTS", "compile"]
 
 IntArray = npt.NDArray[np.int32]
+FloatArray = npt.NDArray[np.float64]
 
 
 def _dedup_sorted(
@@ -69,6 +70,10 @@ class CompiledLTS:
         Graph attributes carried over (``initial``, ``internal``, ...).
     duplicates : int
         How many repeated triples were dropped while building.
+    prob : numpy.ndarray of float64 or None
+        Transition probabilities aligned with ``src``/``act``/``dst`` (an MDP),
+        or ``None``. :func:`compile` fills it from the edge attribute ``prob``
+        when some edge has one (``nan`` where an edge lacks it).
     """
 
     __slots__ = (
@@ -83,6 +88,7 @@ class CompiledLTS:
         "in_ptr",
         "in_src",
         "out_ptr",
+        "prob",
         "src",
         "states",
     )
@@ -138,6 +144,7 @@ class CompiledLTS:
         np.cumsum(np.bincount(dst, minlength=n), out=self.in_ptr[1:])
         self._state_index: dict[Hashable, int] | None = None
         self._action_index: dict[Hashable, int] | None = None
+        self.prob: FloatArray | None = None
 
     @classmethod
     def from_arrays(
@@ -353,4 +360,24 @@ def compile(G: nx.MultiDiGraph) -> CompiledLTS:
         if j is None:
             j = aidx[a] = len(aidx)
         act[e] = j
-    return CompiledLTS(states, list(aidx), src, act, dst, graph=dict(G.graph))
+    C = CompiledLTS(states, list(aidx), src, act, dst, graph=dict(G.graph))
+    C.prob = _edge_probabilities(G, C, src, act, dst)
+    return C
+
+
+def _edge_probabilities(
+    G: nx.MultiDiGraph, C: CompiledLTS, src: IntArray, act: IntArray, dst: IntArray
+) -> FloatArray | None:
+    """The ``prob`` attribute of the edges (listed in ``G``'s edge order as
+    ``src``/``act``/``dst``) in ``C``'s transition order; ``None`` if no edge has one."""
+    probs = [d.get("prob") for _, _, d in G.edges(data=True)]
+    if all(p is None for p in probs):
+        return None
+    given = np.array([np.nan if p is None else p for p in probs], dtype=np.float64)
+    # A graph holds each triple once, so C's sorted keys are the same set: a search places them.
+    n, k = max(C.n_states, 1), max(C.n_actions, 1)
+    key = (src.astype(np.int64) * k + act) * n + dst
+    ckey = (C.src.astype(np.int64) * k + C.act) * n + C.dst
+    out = np.empty(len(ckey), dtype=np.float64)
+    out[np.searchsorted(ckey, key)] = given
+    return out

@@ -26,6 +26,11 @@ from reversibility.holding import (
 from reversibility.model import ModelBase, ReversibilityModel, Rule, Shift
 from reversibility.pairs import candidate_reverses, is_reversible
 from reversibility.plans import PlanReport, PlanStep, check_plan
+from reversibility.probability import (
+    expected_return_time,
+    return_probability,
+    reversibility_probability,
+)
 from reversibility.returns import Strategy, classify_strategies, return_strategy
 from reversibility.reversals import (
     ConformantResult,
@@ -59,11 +64,14 @@ __all__ = [
     "compare",
     "conformant_reversal",
     "empirical_world",
+    "expected_return_time",
     "forward_outcomes",
     "holds",
     "holds_strongly",
     "holds_weakly",
     "is_reversible",
+    "return_probability",
     "return_strategy",
+    "reversibility_probability",
     "shortest_reversal",
 ]

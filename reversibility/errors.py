@@ -8,7 +8,15 @@ from typing import Any
 
 from lts.errors import LtsError, ReversibilityError
 
-__all__ = ["LtsError", "OptionError", "ReversibilityError", "check_option", "check_tolerance"]
+__all__ = [
+    "ConvergenceError",
+    "LtsError",
+    "OptionError",
+    "ProbabilityError",
+    "ReversibilityError",
+    "check_option",
+    "check_tolerance",
+]
 
 
 class OptionError(ReversibilityError, ValueError):
@@ -56,3 +64,16 @@ def check_tolerance(name: str, value: Any) -> float:
     if not v >= 0.0:
         raise OptionError(f"{name}={value!r} must be a non-negative number or math.inf")
     return v
+
+
+class ProbabilityError(ReversibilityError, ValueError):
+    """A world that is not a Markov decision process: a pair without ``prob`` on a
+    transition, a probability outside ``(0, 1]``, or a pair whose probabilities do
+    not sum to 1 within ``1e-9``. The message names the pair.
+    """
+
+
+class ConvergenceError(ReversibilityError, ArithmeticError):
+    """A sound numeric method that did not reach the requested precision within
+    its iteration budget; the message gives the bound it did reach.
+    """

@@ -1,0 +1,494 @@
+"""Tests for probabilistic reversibility (reversibility.probability, SPEC §10).
+
+The references here are independent of the module: exact rational policy
+iteration (``fractions``) for the probabilities and the expected times, plain
+Python fixpoints for the qualitative sets, networkx for distances.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import defaultdict
+from fractions import Fraction
+
+import networkx as nx
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import lts
+import reversibility as rv
+from lts.strategies import worlds
+from reversibility.errors import ConvergenceError, OptionError, ProbabilityError
+
+# --------------------------------------------------------------------------- exact references
+
+
+def exact_mdp(G):
+    """``{(s, a): [(t, Fraction)]}`` with the float probabilities read as small fractions."""
+    pairs = defaultdict(list)
+    for s, t, a, d in G.edges(keys=True, data=True):
+        pairs[s, a].append((t, Fraction(d["prob"]).limit_denominator(10**6)))
+    return dict(pairs)
+
+
+def solve_exact(A, b):
+    """Gaussian elimination over the rationals: ``A x = b`` (A as a dict of sparse rows)."""
+    keys = list(b)
+    rows = {i: (dict(A[i]), b[i]) for i in keys}
+    done = {}
+    for k in keys:
+        pivot = next(i for i in rows if rows[i][0].get(k, 0) != 0)
+        row, rhs = rows.pop(pivot)
+        piv = row[k]
+        row = {j: v / piv for j, v in row.items() if v}
+        rhs = rhs / piv
+        for i, (r, c) in rows.items():
+            f = r.get(k, 0)
+            if f:
+                for j, v in row.items():
+                    r[j] = r.get(j, 0) - f * v
+                rows[i] = (r, c - f * rhs)
+        done[k] = (row, rhs)
+    x = {}
+    for k in reversed(keys):
+        row, rhs = done[k]
+        x[k] = rhs - sum(v * x[j] for j, v in row.items() if j != k and v)
+    return x
+
+
+def exact_reach(G, targets):
+    """``max P[reach targets]`` by exact policy iteration with strict improvement."""
+    mdp = exact_mdp(G)
+    actions = defaultdict(list)
+    for s, a in mdp:
+        actions[s].append(a)
+    R = G.reverse(copy=False)
+    dist = {}
+    for t in targets:
+        for x, d in nx.single_source_shortest_path_length(R, t).items():
+            dist[x] = min(d, dist.get(x, d))
+    maybe = [x for x in G if x in dist and x not in targets]
+
+    def q(x, a, v):
+        return sum(p * (1 if t in targets else v.get(t, 0)) for t, p in mdp[x, a])
+
+    # An initial policy moving one step closer keeps every chain leaving `maybe`.
+    policy = {
+        x: next(a for a in actions[x] if any(dist.get(t, math.inf) < dist[x] for t, _ in mdp[x, a]))
+        for x in maybe
+    }
+    while True:
+        A = {x: {x: Fraction(1)} for x in maybe}
+        b = {x: Fraction(0) for x in maybe}
+        for x in maybe:
+            for t, p in mdp[x, policy[x]]:
+                if t in targets:
+                    b[x] += p
+                elif t in dist:
+                    A[x][t] = A[x].get(t, 0) - p
+        v = solve_exact(A, b) if maybe else {}
+        changed = False
+        for x in maybe:
+            best = max(actions[x], key=lambda a, x=x: q(x, a, v))
+            if q(x, best, v) > v[x]:
+                policy[x], changed = best, True
+        if not changed:
+            out = {x: Fraction(0) for x in G}
+            out.update(v)
+            out.update({t: Fraction(1) for t in targets})
+            return out
+
+
+def probability_one_region(G, targets):
+    """The strong-cyclic region by the textbook fixpoint over Python sets."""
+    W = set(G)
+    while True:
+        S = set(targets)
+        grew = True
+        while grew:
+            grew = False
+            for x in G:
+                if x in S:
+                    continue
+                for a in lts.enabled(G, x):
+                    post = lts.post(G, x, a)
+                    if post <= W and post & S:
+                        S.add(x)
+                        grew = True
+                        break
+        if S == W:
+            return W
+        W = S
+
+
+def with_probabilities(G, data):
+    """Give every pair of ``G`` random positive probabilities summing to 1."""
+    for s in G:
+        for a in lts.enabled(G, s):
+            outs = sorted(lts.post(G, s, a), key=repr)
+            w = data.draw(st.lists(st.integers(1, 4), min_size=len(outs), max_size=len(outs)))
+            for t, wi in zip(outs, w, strict=True):
+                G[s][t][a]["prob"] = wi / sum(w)
+    return G
+
+
+def mdp_from(edges):
+    G = lts.from_transitions([])
+    for s, a, t, p in edges:
+        G.add_edge(s, t, key=a, prob=p)
+    return G
+
+
+# --------------------------------------------------------------------------- gymnasium worlds
+
+gymnasium = pytest.importorskip("gymnasium", reason="gymnasium is a test extra")
+
+TOY_TEXT = [
+    ("FrozenLake-v1", {"map_name": "4x4", "is_slippery": True}),
+    ("FrozenLake-v1", {"map_name": "4x4", "is_slippery": False}),
+    ("FrozenLake-v1", {"map_name": "8x8", "is_slippery": True}),
+    ("FrozenLake-v1", {"map_name": "8x8", "is_slippery": False}),
+    ("CliffWalking-v1", {}),
+]
+
+
+def toy(env_id, **kwargs):
+    return lts.from_gymnasium(gymnasium.make(env_id, **kwargs))
+
+
+def random_lake(size, seed, slippery=True):
+    from gymnasium.envs.toy_text.frozen_lake import generate_random_map
+
+    desc = generate_random_map(size=size, p=0.8, seed=seed)
+    return lts.from_gymnasium(gymnasium.make("FrozenLake-v1", desc=desc, is_slippery=slippery))
+
+
+class TestReturnProbabilityExact:
+    @pytest.mark.parametrize(("env_id", "kwargs"), TOY_TEXT)
+    def test_toy_text_equals_the_exact_rational_answer(self, env_id, kwargs):
+        G = toy(env_id, **kwargs)
+        goals = {max(G.nodes)}  # FrozenLake's goal, CliffWalking's last cell
+        for targets in ({0}, goals):
+            r = rv.return_probability(G, targets)
+            exact = exact_reach(G, targets)
+            assert r.bound <= 1e-9
+            for x in G:
+                assert abs(r[x] - float(exact[x])) <= 1e-9, (x, r[x], exact[x])
+                # 0 and 1 are exact, never rounded onto
+                assert (r[x] == 1.0) == (exact[x] == 1)
+                assert (r[x] == 0.0) == (exact[x] == 0)
+
+    def test_taxi_is_qualitative_and_matches_reachability(self):
+        G = toy("Taxi-v4")
+        start = min(G.graph["initial_distribution"])
+        r = rv.return_probability(G, {start})
+        R = G.reverse(copy=False)
+        back = nx.descendants(R, start) | {start}
+        assert r.method == "fixpoint" and r.bound == 0.0
+        assert {x for x in G if r[x] == 1.0} == back
+        assert {x for x in G if r[x] == 0.0} == set(G) - back
+
+    @pytest.mark.parametrize("seed", range(4))
+    @pytest.mark.parametrize("size", [4, 6])
+    def test_random_maps_equal_the_exact_rational_answer(self, size, seed):
+        G = random_lake(size, seed)
+        for targets in ({0}, {size * size - 1}):
+            r = rv.return_probability(G, targets)
+            exact = exact_reach(G, targets)
+            assert max(abs(r[x] - float(exact[x])) for x in G) <= 1e-9
+
+    def test_compiled_and_graph_agree(self):
+        G = toy("FrozenLake-v1", map_name="4x4", is_slippery=True)
+        C = lts.compile(G)
+        a, b = rv.return_probability(G, {15}), rv.return_probability(C, {15})
+        assert np.array_equal(a.array, b.array) and dict(a) == dict(b)
+
+
+class TestSlowWorldsStaySound:
+    def chain(self, length, stay, fail):
+        """Each step advances with probability (1 - stay)(1 - fail), falls with (1 - stay) fail."""
+        edges = []
+        for i in range(length):
+            edges += [
+                (i, "go", i, stay),
+                (i, "go", i + 1, (1 - stay) * (1 - fail)),
+                (i, "go", "trap", (1 - stay) * fail),
+            ]
+        return mdp_from(edges)
+
+    def naive_value_iteration(self, G, target, tol=1e-6):
+        """Value iteration stopped when successive iterates are within ``tol`` (unsound)."""
+        states = sorted(G, key=repr)
+        index = {x: i for i, x in enumerate(states)}
+        rows, owner = [], []
+        for x in states:
+            for a in sorted(lts.enabled(G, x)):
+                row = np.zeros(len(states))
+                for t in lts.post(G, x, a):
+                    row[index[t]] = G[x][t][a]["prob"]
+                rows.append(row)
+                owner.append(index[x])
+        P, owner = np.array(rows), np.array(owner)
+        v = np.zeros(len(states))
+        v[index[target]] = 1.0
+        while True:
+            q = P @ v
+            new = np.zeros(len(states))
+            np.maximum.at(new, owner, q)
+            new[index[target]] = 1.0
+            if np.max(np.abs(new - v)) < tol:
+                return {x: float(new[index[x]]) for x in states}
+            v = new
+
+    def test_value_iteration_with_a_1e_6_stopping_rule_is_off_and_we_are_not(self):
+        length, stay, fail = 8, 0.9999, 0.1
+        G = self.chain(length, stay, fail)
+        truth = (1 - Fraction(fail).limit_denominator(100)) ** length
+        vi = self.naive_value_iteration(G, length)
+        assert abs(vi[0] - float(truth)) > 1e-3  # the stopping rule lies
+        r = rv.return_probability(G, {length})
+        assert abs(r[0] - float(truth)) <= r.bound <= 1e-9
+
+    def test_end_components_are_collapsed_so_the_upper_bound_falls(self):
+        # x and y swap forever (an end component); each may also try once.
+        G = mdp_from(
+            [
+                ("x", "swap", "y", 1.0),
+                ("y", "swap", "x", 1.0),
+                ("x", "try", "goal", 0.3),
+                ("x", "try", "hole", 0.7),
+                ("y", "try", "goal", 0.6),
+                ("y", "try", "hole", 0.4),
+            ]
+        )
+        r = rv.return_probability(G, {"goal"}, policy=True)
+        assert abs(r["x"] - 0.6) <= r.bound <= 1e-9 and abs(r["y"] - 0.6) <= 1e-9
+        assert r.policy == {"x": "swap", "y": "try"}
+
+    def test_a_tight_budget_refuses_rather_than_lies(self):
+        G = mdp_from(
+            [
+                ("x", "go", "y", 1.0),
+                ("y", "go", "x", 0.999),
+                ("y", "go", "goal", 0.0005),
+                ("y", "go", "hole", 0.0005),
+            ]
+        )
+        with pytest.raises(ConvergenceError, match="bound"):
+            rv.return_probability(G, {"goal"}, max_iterations=10)
+        assert abs(rv.return_probability(G, {"goal"})["x"] - 0.5) <= 1e-9
+
+
+class TestWithin:
+    @given(worlds(max_transitions=10), st.data(), st.integers(0, 4))
+    def test_bounded_horizon_equals_exact_backward_induction(self, G, data, k):
+        with_probabilities(G, data)
+        if not len(G):
+            return
+        target = {min(G.nodes, key=repr)}
+        mdp = exact_mdp(G)
+        v = {x: Fraction(int(x in target)) for x in G}
+        for _ in range(k):
+            v = {
+                x: Fraction(1)
+                if x in target
+                else max(
+                    (sum(p * v[t] for t, p in mdp[x, a]) for a in lts.enabled(G, x)),
+                    default=Fraction(0),
+                )
+                for x in G
+            }
+        r = rv.return_probability(G, target, within=k)
+        for x in G:
+            assert abs(r[x] - float(v[x])) <= 1e-12
+            assert (r[x] == 1.0) == (v[x] == 1) and (r[x] == 0.0) == (v[x] == 0)
+
+    def test_policy_per_steps_left(self):
+        G = mdp_from([(0, "a", 1, 1.0), (1, "b", 2, 1.0), (1, "c", 1, 1.0)])
+        r = rv.return_probability(G, {2}, within=2, policy=True)
+        assert r[0] == 1.0 and r.policy[0] == {1: "b"} and r.policy[1] == {0: "a", 1: "b"}
+
+
+class TestReversibilityProbabilityLaw:
+    @given(worlds(max_transitions=10), st.data())
+    def test_one_iff_strong_cyclic_and_zero_iff_not_weakly_returnable(self, G, data):
+        with_probabilities(G, data)
+        p = rv.reversibility_probability(G)
+        one = rv.classify(G, reverses="strategies", hold="strong-cyclic", pair="strong")
+        some = rv.classify(G, reverses="strategies", hold="weak", pair="weak")
+        assert set(p) == set(one)
+        for pair, value in p.items():
+            assert (value == 1.0) == one[pair], pair
+            assert (value == 0.0) == (not some[pair]), pair
+
+    @given(worlds(max_transitions=8), st.data())
+    def test_values_equal_the_exact_sum_over_outcomes(self, G, data):
+        with_probabilities(G, data)
+        p = rv.reversibility_probability(G)
+        mdp = exact_mdp(G)
+        back = {}
+        for (s, a), value in p.items():
+            if s not in back:
+                back[s] = exact_reach(G, {s})
+            exact = sum(q * back[s][t] for t, q in mdp[s, a])
+            assert abs(value - float(exact)) <= max(p.bound, 1e-12)
+
+    def test_compiled_values_align_with_pairs(self):
+        G = random_lake(4, 1)
+        C = lts.compile(G)
+        p = rv.reversibility_probability(C)
+        ps, pa, _ = C.pairs()
+        assert len(p.array) == len(ps)
+        for k, (s, a) in enumerate(zip(ps.tolist(), pa.tolist(), strict=True)):
+            assert p[C.states[s], C.actions[a]] == p.array[k]
+
+    def test_within_zero_counts_only_staying(self):
+        G = mdp_from([(0, "a", 0, 0.5), (0, "a", 1, 0.5), (1, "b", 0, 1.0)])
+        assert dict(rv.reversibility_probability(G, within=0)) == {(0, "a"): 0.5, (1, "b"): 0.0}
+        assert dict(rv.reversibility_probability(G, within=1)) == {(0, "a"): 1.0, (1, "b"): 0.5}
+        assert dict(rv.reversibility_probability(G)) == {(0, "a"): 1.0, (1, "b"): 1.0}
+
+
+class TestExpectedReturnTime:
+    @given(worlds(deterministic=True, max_transitions=12))
+    def test_deterministic_worlds_give_breadth_first_distances(self, G):
+        for _, _, d in G.edges(data=True):
+            d["prob"] = 1.0
+        if not len(G):
+            return
+        target = min(G.nodes, key=repr)
+        dist = nx.single_source_shortest_path_length(G.reverse(copy=False), target)
+        t = rv.expected_return_time(G, {target})
+        for x in G:
+            if x in dist:
+                assert t[x] == pytest.approx(dist[x], abs=1e-9)
+            else:
+                assert t[x] == math.inf
+
+    def exact_min_time(self, G, target):
+        """Exact rational policy iteration on the pairs staying in the probability-1 region."""
+        region = probability_one_region(G, {target})
+        mdp = exact_mdp(G)
+        states = [x for x in region if x != target]
+        allowed = {x: [a for a in lts.enabled(G, x) if lts.post(G, x, a) <= region] for x in states}
+        # A proper initial policy: one staying in the region with an outcome closer in it.
+        R = nx.MultiDiGraph()
+        R.add_nodes_from(region)
+        R.add_edges_from((t, x) for x in states for a in allowed[x] for t in lts.post(G, x, a))
+        dist = nx.single_source_shortest_path_length(R, target)
+        policy = {
+            x: min(allowed[x], key=lambda a, x=x: min(dist[t] for t in lts.post(G, x, a)))
+            for x in states
+        }
+
+        def q(x, a, v):
+            return 1 + sum(p * v.get(t, 0) for t, p in mdp[x, a])
+
+        while True:
+            A = {x: {x: Fraction(1)} for x in states}
+            b = {x: Fraction(1) for x in states}
+            for x in states:
+                for t, p in mdp[x, policy[x]]:
+                    if t != target:
+                        A[x][t] = A[x].get(t, 0) - p
+            v = solve_exact(A, b) if states else {}
+            changed = False
+            for x in states:
+                best = min(allowed[x], key=lambda a, x=x: q(x, a, v))
+                if q(x, best, v) < v[x]:
+                    policy[x], changed = best, True
+            if not changed:
+                return {x: v.get(x, Fraction(0)) if x in region else math.inf for x in G}
+
+    @pytest.mark.parametrize(
+        "G",
+        [
+            toy("FrozenLake-v1", map_name="4x4", is_slippery=True),
+            random_lake(5, 3),
+            mdp_from(
+                [
+                    (0, "slow", 1, 0.1),
+                    (0, "slow", 0, 0.9),
+                    (0, "risky", 1, 0.5),
+                    (0, "risky", 2, 0.5),
+                    (2, "back", 0, 1.0),
+                    (1, "back", 0, 1.0),
+                    (0, "lose", 3, 1.0),
+                ]
+            ),
+        ],
+    )
+    def test_equals_an_exact_solve(self, G):
+        target = 0 if 0 in G and G.in_degree(0) else min(G)
+        for goal in (target, max(G.nodes)):
+            t = rv.expected_return_time(G, {goal}, policy=True)
+            exact = self.exact_min_time(G, goal)
+            for x in G:
+                if exact[x] == math.inf:
+                    assert t[x] == math.inf
+                else:
+                    assert t[x] == pytest.approx(float(exact[x]), rel=1e-9, abs=1e-9)
+
+    def test_infinite_where_return_is_not_sure(self):
+        G = mdp_from([(0, "go", 1, 0.5), (0, "go", 2, 0.5), (1, "back", 0, 1.0)])
+        t = rv.expected_return_time(G, {0})
+        assert t[1] == 1.0 and t[0] == 0.0 and t[2] == math.inf
+
+
+class TestErrors:
+    def test_missing_probability_names_the_pair(self):
+        G = lts.from_transitions([(0, "a", 1), (1, "b", 0)])
+        G[0][1]["a"]["prob"] = 1.0
+        with pytest.raises(ProbabilityError, match=r"\(1, 'b'\)"):
+            rv.return_probability(G, {0})
+        with pytest.raises(ProbabilityError, match=r"\(0, 'a'\)"):
+            rv.reversibility_probability(lts.from_transitions([(0, "a", 1)]))
+
+    def test_probabilities_not_summing_to_one_name_the_pair(self):
+        G = mdp_from([(0, "a", 1, 0.5), (0, "a", 2, 0.4)])
+        with pytest.raises(ProbabilityError, match=r"\(0, 'a'\) sum to 0\.9"):
+            rv.expected_return_time(G, {1})
+        ok = mdp_from([(0, "a", 1, 0.5), (0, "a", 2, 0.5 + 5e-10)])
+        assert rv.return_probability(ok, {1})[0] == pytest.approx(0.5)
+
+    def test_zero_or_negative_probability_is_refused(self):
+        G = mdp_from([(0, "a", 1, 1.0), (0, "a", 2, 0.0)])
+        with pytest.raises(ProbabilityError, match="not in"):
+            rv.return_probability(G, {1})
+
+    def test_error_is_a_value_error_and_a_reversibility_error(self):
+        assert issubclass(ProbabilityError, ValueError)
+        assert issubclass(ProbabilityError, rv.ReversibilityError)
+
+    def test_options_are_checked(self):
+        G = mdp_from([(0, "a", 1, 1.0)])
+        with pytest.raises(OptionError):
+            rv.return_probability(G, {1}, within=-1)
+        with pytest.raises(OptionError):
+            rv.return_probability(G, {1}, precision=0)
+        with pytest.raises(lts.LtsError, match="is a state"):
+            rv.return_probability(G, 1)
+        with pytest.raises(lts.LtsError):
+            rv.return_probability(G, {7})
+
+
+class TestCompiledProbabilities:
+    def test_compile_aligns_prob_with_the_sorted_transitions(self):
+        G = lts.from_transitions([])
+        G.add_edge(2, 0, key="b", prob=0.25)
+        G.add_edge(0, 1, key="a", prob=1.0)
+        G.add_edge(2, 1, key="b", prob=0.75)
+        C = lts.compile(G)
+        got = {
+            (C.states[s], C.actions[a], C.states[t]): p
+            for s, a, t, p in zip(C.src, C.act, C.dst, C.prob, strict=True)
+        }
+        assert got == {(2, "b", 0): 0.25, (0, "a", 1): 1.0, (2, "b", 1): 0.75}
+
+    def test_no_prob_gives_none_and_a_missing_one_nan(self):
+        assert lts.compile(lts.from_transitions([(0, "a", 1)])).prob is None
+        G = lts.from_transitions([(0, "a", 1), (1, "a", 0)])
+        G[0][1]["a"]["prob"] = 1.0
+        assert np.isnan(lts.compile(G).prob).tolist() == [False, True]
