@@ -19,7 +19,8 @@ strong-cyclic region ``νW. μS. T ∪ {x | ∃a: post(x,a) ∩ S ≠ ∅ ∧ po
 by *interval iteration* (Haddad & Monmege 2014; Baier, Klein, Leuschner,
 Parker, Wunderlich 2017) after collapsing the end components of the
 remaining states: iterates from below and from above enclose the answer, and
-iteration stops when they are ``2 · precision`` apart. The achieved bound is
+iteration stops when they are ``2 · precision`` apart; on slow worlds, by
+policy iteration with exact sparse solves and an a-posteriori certificate. The achieved bound is
 reported with every answer (``result.bound``). See :func:`return_probability`'s
 Notes for the proof, and ``docs/probability.md`` for the theory.
 """
@@ -36,27 +37,37 @@ import numpy as np
 import numpy.typing as npt
 import scipy.sparse as sp
 from scipy.sparse.csgraph import breadth_first_order, connected_components
-from scipy.sparse.linalg import spsolve
+from scipy.sparse.linalg import splu, spsolve
 
 import lts
 from lts.compiled import CompiledLTS
-from reversibility.errors import ConvergenceError, OptionError, ProbabilityError
+from reversibility.errors import ConvergenceError, OptionError, ProbabilityError, check_option
 
 __all__ = [
     "DEFAULT_PRECISION",
     "PairProbabilities",
+    "Regions",
     "StateValues",
     "expected_return_time",
+    "probability_regions",
     "return_probability",
     "reversibility_probability",
 ]
 
+#: The numeric methods of :func:`return_probability`.
+METHODS = ("auto", "interval")
 #: The default absolute precision of the numeric answers (half the final gap
 #: between the lower and the upper iterate).
 DEFAULT_PRECISION = 1e-9
 #: Added to the bound of every numeric answer for the rounding of the sweeps
 #: (each sweep rounds a convex combination of values in [0, 1], ~1e-16 each).
 ROUNDING_ALLOWANCE = 1e-14
+#: Interval iteration tries certified policy iteration after this many sweeps.
+SWEEPS_BEFORE_POLICY_ITERATION = 100
+#: Rounds of each policy iteration before it gives up (and interval iteration goes on).
+POLICY_ITERATION_BUDGET = 100
+#: Added to the computed residual for its own rounding (a few units in the last place of 1).
+FLOAT_ALLOWANCE = 1e-15
 #: How far a pair's probabilities may sum from 1 (SPEC §10).
 SUM_TOLERANCE = 1e-9
 #: The iteration budget of interval iteration before it gives up (and says so).
@@ -371,7 +382,8 @@ def _backward_search(
     seed_idx = np.flatnonzero(seeds)
     rows = np.concatenate([dst, np.full(len(seed_idx), n, dtype=np.int64)])
     cols = np.concatenate([src, seed_idx])
-    A = sp.csr_matrix((np.ones(len(rows), dtype=np.int8), (rows, cols)), shape=(n + 1, n + 1))
+    # float64 data: scipy's graph routines would convert anything else to it.
+    A = sp.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(n + 1, n + 1))
     order, pred = breadth_first_order(A, n, directed=True, return_predecessors=True)
     reached = np.zeros(n + 1, dtype=bool)
     reached[order] = True
@@ -394,13 +406,28 @@ def _prob1(mdp: _Mdp, target: BoolArray, positive: BoolArray) -> tuple[BoolArray
     step closer to the targets, so following it returns with probability 1.
     """
     W = positive
+    usable = mdp.all_outcomes(W[mdp.dst])
+    e = usable[mdp.pair_of_edge]
     while True:
-        usable = mdp.all_outcomes(W[mdp.dst])
-        e = usable[mdp.pair_of_edge]
         S, pred = _backward_search(mdp.n, mdp.src[e], mdp.dst[e], target)
         if np.array_equal(S, W):
             return W, _choice_towards(mdp, usable, pred, W & ~target)
+        # Only pairs with an outcome among the states just removed stop being usable.
+        removed = W & ~S
+        hit = np.zeros(mdp.n_pairs, dtype=bool)
+        hit[mdp.pair_of_edge[np.flatnonzero(e & removed[mdp.dst])]] = True
+        bad = np.flatnonzero(hit)
+        usable[bad] = False
+        e[_edges_of(mdp, bad)] = False
         W = S
+
+
+def _edges_of(mdp: _Mdp, pairs: IndexArray) -> IndexArray:
+    """The transition indices of ``pairs``."""
+    lo = mdp.ptr[pairs]
+    lens = mdp.ptr[pairs + 1] - lo
+    offsets = np.arange(int(lens.sum())) - np.repeat(np.cumsum(lens) - lens, lens)
+    return np.repeat(lo, lens) + offsets
 
 
 def _choice_towards(mdp: _Mdp, usable: BoolArray, pred: IndexArray, where: BoolArray) -> IndexArray:
@@ -458,6 +485,7 @@ def _solve_reach(
     precision: float,
     max_iterations: int,
     want_policy: bool,
+    policy_iteration: bool = True,
 ) -> _Reach:
     """Maximal reachability probabilities: exact qualitative sets, interval iteration between."""
     positive = _prob0_complement(mdp, target)
@@ -499,30 +527,46 @@ def _solve_reach(
     order = np.argsort(pnode, kind="stable")
     M, reward, pnode_sorted = M[order], reward[order], pnode[order]
     group_starts = np.flatnonzero(np.r_[True, pnode_sorted[1:] != pnode_sorted[:-1]])
+    group_of_row = np.cumsum(np.r_[True, pnode_sorted[1:] != pnode_sorted[:-1]]) - 1
+    quotient = _Quotient(M, reward, group_starts, group_of_row)
     LU = np.zeros((n_nodes, 2))
     LU[:, 1] = 1.0
-    gap = 1.0
+    gap = half_gap = 1.0
     iterations = 0
+    method = "interval-iteration"
+    node_values: FloatArray | None = None
+    rows: IndexArray | None = None
     while gap / 2.0 + ROUNDING_ALLOWANCE > precision:
         if iterations >= max_iterations:
             raise ConvergenceError(
                 f"interval iteration stopped after {iterations} sweeps with bound "
                 f"{gap / 2:.3g} > precision {precision:.3g}; raise max_iterations"
             )
+        if iterations == SWEEPS_BEFORE_POLICY_ITERATION // 2:
+            half_gap = gap
+        if (
+            iterations == SWEEPS_BEFORE_POLICY_ITERATION
+            and policy_iteration
+            and _slow(half_gap, gap, SWEEPS_BEFORE_POLICY_ITERATION // 2, precision)
+        ):
+            certified = _certified_policy_iteration(quotient, LU[:, 0])
+            if certified is not None and certified[1] <= precision:
+                node_values, bound, rows = certified
+                method = "policy-iteration"
+                break
         q = M @ LU + reward[:, None]
         LU = np.maximum.reduceat(q, group_starts, axis=0)
         iterations += 1
         gap = float(np.max(LU[:, 1] - LU[:, 0]))
-    mid = np.clip(LU.mean(axis=1), _ABOVE_ZERO, _BELOW_ONE)
-    values[qstates] = mid[node_of_q]
-    bound = gap / 2.0 + ROUNDING_ALLOWANCE
+    if node_values is None:
+        node_values = LU.mean(axis=1)
+        bound = gap / 2.0 + ROUNDING_ALLOWANCE
+        # Greedy for the lower iterate L: F_σ(L) = F(L) ≥ L, so σ achieves at least L.
+        rows = quotient.greedy(LU[:, 0])
+    values[qstates] = np.clip(node_values, _ABOVE_ZERO, _BELOW_ONE)[node_of_q]
     if want_policy:
-        q_low = M @ LU[:, 0] + reward
-        best = np.maximum.reduceat(q_low, group_starts)
-        group_of_row = np.cumsum(np.r_[True, pnode_sorted[1:] != pnode_sorted[:-1]]) - 1
-        is_best = q_low >= best[group_of_row]
-        _, first = np.unique(group_of_row[is_best], return_index=True)
-        exit_pair = kp[order][np.flatnonzero(is_best)[first]]
+        assert rows is not None
+        exit_pair = kp[order][rows]
         exit_state = mdp.ps[exit_pair]
         choice[exit_state] = exit_pair
         # Inside an end component, walk (by its own pairs) to the member that exits.
@@ -532,7 +576,113 @@ def _solve_reach(
         _, pred = _backward_search(mdp.n, mdp.src[ie], mdp.dst[ie], seeds)
         walkers = maybe & ~seeds
         choice[walkers] = _choice_towards(mdp, internal, pred, walkers)[walkers]
-    return _Reach(values, bound, iterations, "interval-iteration", choice if want_policy else None)
+    return _Reach(values, bound, iterations, method, choice if want_policy else None)
+
+
+def _slow(before: float, now: float, sweeps: int, precision: float) -> bool:
+    """Would interval iteration, shrinking the gap as in the last ``sweeps``, need many more?"""
+    if now <= 0.0 or before <= now:
+        return True
+    rate = (now / before) ** (1.0 / sweeps)
+    remaining = math.log(2.0 * precision / now) / math.log(rate)
+    return remaining > 4 * SWEEPS_BEFORE_POLICY_ITERATION
+
+
+@dataclass
+class _Quotient:
+    """The collapsed MDP: rows (pairs) grouped by node, ``q = M v + reward``."""
+
+    M: sp.csr_matrix
+    reward: FloatArray
+    group_starts: IndexArray
+    group_of_row: IndexArray
+
+    def greedy(self, v: FloatArray) -> IndexArray:
+        """Per node, the first row attaining ``max q`` for ``v``."""
+        q = self.M @ v + self.reward
+        best = np.maximum.reduceat(q, self.group_starts)
+        is_best = np.flatnonzero(q >= best[self.group_of_row])
+        _, first = np.unique(self.group_of_row[is_best], return_index=True)
+        return is_best[first]
+
+    def factor(self, rows: IndexArray) -> Any:
+        """The sparse LU factors of ``I - M[rows]``, to solve with ``.solve(rhs)``."""
+        A = sp.identity(len(rows), format="csc") - self.M[rows].tocsc()
+        return splu(A)
+
+    def improve(
+        self, rows: IndexArray, q: FloatArray, tolerance: FloatArray | float
+    ) -> IndexArray | None:
+        """Switch the nodes where some row beats the current one by ``tolerance``."""
+        best = np.maximum.reduceat(q, self.group_starts)
+        better = best > q[rows] + tolerance
+        if not better.any():
+            return None
+        g = self.group_of_row
+        cand = np.flatnonzero((q >= best[g]) & better[g])
+        nodes, first = np.unique(g[cand], return_index=True)
+        rows = rows.copy()
+        rows[nodes] = cand[first]
+        return rows
+
+
+def _certified_policy_iteration(
+    quo: _Quotient, lower: FloatArray
+) -> tuple[FloatArray, float, IndexArray] | None:
+    """Policy iteration with exact sparse solves, and an a-posteriori error bound.
+
+    Returns ``(v, bound, rows)`` with ``|v - v*| ≤ bound`` and the rows of a
+    policy whose value is at least ``v - bound``, or ``None`` when a budget
+    runs out (the caller goes on with interval iteration). See the Notes of
+    :func:`return_probability` for the proof.
+    """
+    rows = quo.greedy(lower)
+    for _ in range(POLICY_ITERATION_BUDGET):
+        lu = quo.factor(rows)
+        v = lu.solve(quo.reward[rows])
+        if not np.all(np.isfinite(v)):
+            return None
+        q = quo.M @ v + quo.reward
+        new = quo.improve(rows, q, IMPROVEMENT_TOLERANCE)
+        if new is None:
+            break
+        rows = new
+    else:
+        return None
+    g = quo.group_of_row
+    res = q - v[g]  # Bellman residual of every row; ≤ 0 up to rounding at the optimum
+    rho = max(float(res.max()), 0.0) + FLOAT_ALLOWANCE
+    rho_own = float(np.abs(res[rows]).max()) + FLOAT_ALLOWANCE
+    # Expected stays W under a policy (at first σ's own, from the same factors),
+    # improved towards longer stays where a row would break the certificate.
+    wrows = rows
+    for _ in range(POLICY_ITERATION_BUDGET):
+        W = lu.solve(np.ones(len(wrows)))
+        if not np.all(np.isfinite(W)) or W.min() < 1.0:
+            return None
+        slack = quo.M @ W + 1.0 - W[g]  # 1 + P_a W - W(x)
+        short = slack < 1.0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            need = np.where(short & (res > 0), res / (rho * (1.0 - slack)), 1.0)
+            room = np.where(~short, -res / (rho * (slack - 1.0)), math.inf)
+        lam = max(float(need.max()), 1.0)
+        own_slack = max(float(slack[rows].max()), 0.0)
+        if lam <= float(room.min()) and own_slack < 1.0:
+            above = rho * lam * float(W.max())
+            below = rho_own * float(W.max()) / (1.0 - own_slack)
+            return v, max(above, below), rows
+        broken = ~short & (room < lam)
+        best = np.full(len(wrows), -math.inf)
+        np.maximum.at(best, g[broken], slack[broken])
+        nodes = np.flatnonzero(np.isfinite(best))
+        pick = np.flatnonzero(broken & (slack >= best[g]))
+        first_nodes, first = np.unique(g[pick], return_index=True)
+        wrows = wrows.copy()
+        wrows[first_nodes] = pick[first]
+        if not len(nodes):  # pragma: no cover - a broken row always exists here
+            return None
+        lu = quo.factor(wrows)
+    return None
 
 
 def _solve_reach_within(mdp: _Mdp, target: BoolArray, k: int, *, want_policy: bool) -> _Reach:
@@ -574,6 +724,62 @@ def _policy_labels(C: CompiledLTS, choice: IndexArray) -> dict[Hashable, Hashabl
 # --------------------------------------------------------------------------- public API
 
 
+@dataclass(frozen=True)
+class Regions:
+    """Where the best probability of reaching the targets is exactly 0 or exactly 1.
+
+    Attributes
+    ----------
+    zero, one : numpy.ndarray of bool
+        By state index of the compiled world.
+    """
+
+    zero: BoolArray
+    one: BoolArray
+
+
+def probability_regions(G: nx.MultiDiGraph | CompiledLTS, targets: Iterable[Hashable]) -> Regions:
+    """The qualitative part of :func:`return_probability`: probability 0 and 1, exactly.
+
+    Parameters
+    ----------
+    G : networkx.MultiDiGraph or lts.CompiledLTS
+        An MDP (see :func:`return_probability`; the probabilities are
+        checked, though only the graph matters here).
+    targets : collection of states
+        Where to go.
+
+    Returns
+    -------
+    Regions
+        ``zero``: no policy reaches the targets (the complement of ``EF``);
+        ``one``: some policy reaches them with probability 1 (the
+        strong-cyclic region, ``prob1E``).
+
+    Notes
+    -----
+    Graph fixpoints only: one backward breadth-first search for ``zero``,
+    ``k`` of them for ``one`` (the outer iterations of the greatest
+    fixpoint), each ``O(n + m)`` in scipy's compiled search.
+
+    Examples
+    --------
+    >>> import lts
+    >>> G = lts.from_transitions([])
+    >>> _ = G.add_edge(0, 1, key="a", prob=0.5)
+    >>> _ = G.add_edge(0, 2, key="a", prob=0.5)
+    >>> _ = G.add_edge(1, 1, key="b", prob=1.0)
+    >>> r = probability_regions(G, {1})
+    >>> r.zero.tolist(), r.one.tolist()
+    ([False, False, True], [False, True, False])
+    """
+    C = _compiled(G)
+    mdp = _mdp_of(C)
+    target = _target_mask(C, targets)
+    positive = _prob0_complement(mdp, target)
+    return Regions(zero=~positive, one=_prob1(mdp, target, positive)[0])
+
+
 def return_probability(
     G: nx.MultiDiGraph | CompiledLTS,
     targets: Iterable[Hashable],
@@ -581,6 +787,7 @@ def return_probability(
     within: int | None = None,
     precision: float = DEFAULT_PRECISION,
     policy: bool = False,
+    method: str = "auto",
     max_iterations: int = DEFAULT_MAX_ITERATIONS,
 ) -> StateValues:
     """The best probability of reaching ``targets``, from every state.
@@ -607,6 +814,10 @@ def return_probability(
         probability 1, the strong-cyclic choice (it returns with probability
         1); elsewhere a choice whose value is at least the lower iterate, so
         it achieves the reported value within ``2 · bound``.
+    method : {"auto", "interval"}
+        ``"auto"``: interval iteration, switching to certified policy
+        iteration when the gap shrinks too slowly (see Notes);
+        ``"interval"``: interval iteration only.
     max_iterations : int
         The sweep budget of interval iteration; past it a
         :class:`~reversibility.errors.ConvergenceError` says which bound was
@@ -660,11 +871,34 @@ def return_probability(
     values in ``[0, 1]`` (about ``1e-16`` each); the reported bound adds an
     allowance of ``1e-14`` for it, far below the default precision.
 
-    A sweep costs ``O(m)``. The number of sweeps grows with how long the
-    best policy may stay inside ``Q`` (not with self-loops, which are
-    divided out); value iteration stopped when successive iterates are
-    close is unsound exactly on such worlds, while here a slow world costs
-    time, never accuracy. ``within=k`` costs ``O(k · m)``.
+    A sweep costs ``O(m)``. The number of sweeps grows with how long a
+    policy may stay inside ``Q`` (not with self-loops, which are divided
+    out); value iteration stopped when successive iterates are close is
+    unsound exactly on such worlds, while here a slow world costs time,
+    never accuracy.
+
+    *Certified policy iteration, for slow worlds* (``method="auto"``).
+    If after 100 sweeps the gap's rate predicts more than 400 further
+    sweeps, policy iteration runs on the collapsed MDP from the policy
+    greedy for ``L``, each policy ``σ`` evaluated by an exact sparse LU
+    solve (:func:`scipy.sparse.linalg.splu`), until no row gains more than
+    ``1e-12``. Its answer ``v`` is then bounded a posteriori. Let
+    ``res_a = r_a + P_a v - v`` (the residual of row ``a``), ``ρ = max(res,
+    0)`` (plus ``1e-15`` for its rounding), and ``W ≥ 1`` the expected stay
+    in ``Q`` under a policy (first ``σ``'s own, from the same factors), with
+    ``slack_a = 1 + P_a W - W``. For ``λ ≥ 1`` with ``res_a ≤ ρ λ (1 -
+    slack_a)`` on every row (rows with ``slack_a ≥ 1`` need ``res_a < 0``;
+    when no ``λ`` fits, ``W`` is improved towards longer stays and tried
+    again), ``U = v + ρ λ W`` has ``F(U) ≤ U`` row by row, so ``U ≥ v*``:
+    the least fixpoint lies below every pre-fixpoint (Knaster–Tarski). And
+    ``(I - P_σ)(v - v_σ) = -res_σ`` with ``(I - P_σ) W ≥ (1 - s) 1`` for
+    ``s`` the largest slack on ``σ``'s rows gives ``v_σ ≥ v - max|res_σ| W /
+    (1 - s)``, while ``v_σ ≤ v*``. The reported bound is the larger of the
+    two terms' maxima; if it exceeds the precision, interval iteration goes
+    on instead. Each round is one sparse factorisation: cheap on worlds of
+    local structure (grids, maps), where slow mixing happens; interval
+    iteration rarely needs it on expanders, where factors would fill in.
+    ``within=k`` costs ``O(k · m)``.
 
     References
     ----------
@@ -700,6 +934,7 @@ def return_probability(
     k = _check_within(within)
     eps = _check_precision(precision)
     budget = _check_budget(max_iterations)
+    use_pi = check_option("method", method, METHODS) == "auto"
     if k is not None:
         res = _solve_reach_within(mdp, target, k, want_policy=policy)
         pol: Any = None
@@ -710,7 +945,14 @@ def return_probability(
                 for step in res.policy_pair
             ]
         return StateValues(res.values, C.states, 0.0, res.method, res.iterations, pol)
-    res = _solve_reach(mdp, target, precision=eps, max_iterations=budget, want_policy=policy)
+    res = _solve_reach(
+        mdp,
+        target,
+        precision=eps,
+        max_iterations=budget,
+        want_policy=policy,
+        policy_iteration=use_pi,
+    )
     pol = _policy_labels(C, res.policy_pair) if policy and res.policy_pair is not None else None
     return StateValues(res.values, C.states, res.bound, res.method, res.iterations, pol)
 
@@ -833,6 +1075,7 @@ def reversibility_probability(
     *,
     within: int | None = None,
     precision: float = DEFAULT_PRECISION,
+    method: str = "auto",
     max_iterations: int = DEFAULT_MAX_ITERATIONS,
 ) -> PairProbabilities:
     """The probability of getting back after each enabled pair.
@@ -847,7 +1090,7 @@ def reversibility_probability(
         An MDP (see :func:`return_probability`).
     within : int, optional
         A bound on the length of the return.
-    precision, max_iterations
+    precision, method, max_iterations
         As for :func:`return_probability`.
 
     Returns
@@ -904,6 +1147,7 @@ def reversibility_probability(
     k = _check_within(within)
     eps = _check_precision(precision)
     budget = _check_budget(max_iterations)
+    use_pi = check_option("method", method, METHODS) == "auto"
     ps, pa, _ = C.pairs()
     labels = [(C.states[s], C.actions[a]) for s, a in zip(ps.tolist(), pa.tolist(), strict=True)]
     values = np.zeros(mdp.n_pairs)
@@ -937,7 +1181,12 @@ def reversibility_probability(
             target[local[s]] = True
             if k is None:
                 res = _solve_reach(
-                    sub, target, precision=eps, max_iterations=budget, want_policy=False
+                    sub,
+                    target,
+                    precision=eps,
+                    max_iterations=budget,
+                    want_policy=False,
+                    policy_iteration=use_pi,
                 )
                 if res.method != "fixpoint":
                     method = res.method

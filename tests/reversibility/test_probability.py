@@ -267,6 +267,43 @@ class TestSlowWorldsStaySound:
         assert abs(r["x"] - 0.6) <= r.bound <= 1e-9 and abs(r["y"] - 0.6) <= 1e-9
         assert r.policy == {"x": "swap", "y": "try"}
 
+    def test_slow_worlds_switch_to_certified_policy_iteration(self):
+        # x and y pass the token back and forth; y leaves one time in a thousand.
+        G = mdp_from(
+            [
+                ("x", "go", "y", 1.0),
+                ("x", "wait", "x", 1.0),
+                ("y", "go", "x", 0.999),
+                ("y", "go", "goal", 0.0007),
+                ("y", "go", "hole", 0.0003),
+                ("y", "jump", "goal", 0.6),
+                ("y", "jump", "hole", 0.4),
+            ]
+        )
+        exact = exact_reach(G, {"goal"})
+        auto = rv.return_probability(G, {"goal"}, policy=True)
+        assert auto.method == "policy-iteration" and auto.bound <= 1e-9
+        assert abs(auto["x"] - float(exact["x"])) <= auto.bound
+        assert auto.policy == {"x": "go", "y": "go"}
+        slow = rv.return_probability(G, {"goal"}, method="interval")
+        assert slow.method == "interval-iteration" and slow.iterations > auto.iterations
+        assert abs(slow["x"] - float(exact["x"])) <= slow.bound <= 1e-9
+
+    @pytest.mark.parametrize("seed", range(3))
+    def test_sticky_random_lakes_equal_the_exact_answer(self, seed):
+        G = random_lake(7, seed)
+        for x in list(G):  # every move sticks 98 % of the time (divided out, so still fast)
+            for a in lts.enabled(G, x):
+                for t in lts.post(G, x, a):
+                    G[x][t][a]["prob"] *= 0.02
+                if G.has_edge(x, x, a):
+                    G[x][x][a]["prob"] += 0.98
+                else:
+                    G.add_edge(x, x, key=a, prob=0.98)
+        r = rv.return_probability(G, {48})
+        exact = exact_reach(G, {48})
+        assert max(abs(r[x] - float(exact[x])) for x in G) <= r.bound <= 1e-9
+
     def test_a_tight_budget_refuses_rather_than_lies(self):
         G = mdp_from(
             [
@@ -492,3 +529,13 @@ class TestCompiledProbabilities:
         G = lts.from_transitions([(0, "a", 1), (1, "a", 0)])
         G[0][1]["a"]["prob"] = 1.0
         assert np.isnan(lts.compile(G).prob).tolist() == [False, True]
+
+
+def test_the_probability_page_examples_run():
+    import doctest
+    from pathlib import Path
+
+    page = Path(__file__).resolve().parents[2] / "docs" / "probability.md"
+    flags = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
+    result = doctest.testfile(str(page), module_relative=False, optionflags=flags)
+    assert result.attempted > 20 and result.failed == 0
