@@ -146,7 +146,9 @@ def value_iteration(C: CompiledLTS, goals: np.ndarray, tol: float) -> np.ndarray
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="10⁵ transitions instead of 10⁶")
-    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument(
+        "--repeat", type=int, default=3, help="best of this many runs of the regions"
+    )
     args = parser.parse_args()
     size = 100_000 if args.quick else 1_000_000
     C, goals = slippery_lake(size, seed=0)
@@ -155,9 +157,7 @@ def main() -> None:
     print(f"MDP: {C.n_states} states, {len(C.pairs()[0])} pairs, {C.n_transitions} transitions")
 
     t_regions, regions = best_of(lambda: probability_regions(C, targets), args.repeat)
-    t_prob, ours = best_of(
-        lambda: rv.return_probability(C, targets, precision=PRECISION), args.repeat
-    )
+    t_prob, ours = best_of(lambda: rv.return_probability(C, targets, precision=PRECISION), 1)
     zero, one = int(regions.zero.sum()), int(regions.one.sum())
     print(f"probability 0: {zero} states, probability 1: {one}, numeric: {C.n_states - zero - one}")
     print(f"ours  prob0/1   {t_regions * 1e3:9.1f} ms")
@@ -180,8 +180,7 @@ def main() -> None:
     )
     env = storm_sound_environment()
     t_sval, result = best_of(
-        lambda: stormpy.model_checking(model, prop, only_initial_states=False, environment=env),
-        args.repeat,
+        lambda: stormpy.model_checking(model, prop, only_initial_states=False, environment=env), 1
     )
     storm_values = np.array(result.get_value_vector())
     agree = np.array_equal(np.array(list(p0)), np.flatnonzero(regions.zero)) and np.array_equal(

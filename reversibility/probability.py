@@ -234,6 +234,31 @@ class _Mdp:
             first[1:] = ps[1:] != ps[:-1]
         self.group_starts = np.flatnonzero(first)
         self.group_state = ps[self.group_starts]
+        self._reverse: tuple[Any, Any, Any] | None = None
+        self._buffer: npt.NDArray[np.int32] | None = None
+        self._ones: FloatArray | None = None
+
+    def buffer(self) -> npt.NDArray[np.int32]:
+        """Scratch room for the indices of one search (transitions and seeds)."""
+        if self._buffer is None:
+            self._buffer = np.empty(len(self.dst) + self.n, dtype=np.int32)
+        return self._buffer
+
+    def ones(self) -> FloatArray:
+        """Unit edge weights for the searches (scipy's graph routines want float64)."""
+        if self._ones is None:
+            self._ones = np.ones(len(self.dst) + self.n)
+        return self._ones
+
+    def reverse(self) -> tuple[IndexArray, npt.NDArray[np.int32], IndexArray]:
+        """The transitions sorted by target: ``(ptr, source, pair)``; row ``y`` is
+        ``ptr[y]:ptr[y+1]``."""
+        if self._reverse is None:
+            order = np.argsort(self.dst, kind="stable")
+            ptr = np.zeros(self.n + 1, dtype=np.int64)
+            np.cumsum(np.bincount(self.dst, minlength=self.n), out=ptr[1:])
+            self._reverse = (ptr, self.src[order].astype(np.int32), self.pair_of_edge[order])
+        return self._reverse
 
     def all_outcomes(self, flags: BoolArray) -> BoolArray:
         """Per pair: do all its transitions have ``flags`` (one entry per transition)?"""
@@ -268,7 +293,7 @@ class _Mdp:
 
 def _mdp_of(C: CompiledLTS) -> _Mdp:
     """The MDP of a compiled world, after checking its probabilities."""
-    ps, _, ptr = C.pairs()
+    ps, pa, ptr = C.pairs()
     prob = C.prob
     if prob is None:
         if len(ps):
@@ -283,6 +308,7 @@ def _mdp_of(C: CompiledLTS) -> _Mdp:
             f"prob has shape {prob.shape}, expected one entry per transition {C.src.shape}"
         )
     mdp = _Mdp(C.n_states, ps.astype(np.int64), ptr, C.dst.astype(np.int64), prob)
+    mdp._reverse = (C.in_ptr, C.in_src, _pair_of_backward(C, ps, pa))
     missing = np.isnan(prob)
     if missing.any():
         k = int(mdp.pair_of_edge[np.argmax(missing)])
@@ -305,6 +331,19 @@ def _mdp_of(C: CompiledLTS) -> _Mdp:
             f"not 1 (within {SUM_TOLERANCE})"
         )
     return mdp
+
+
+def _pair_of_backward(C: CompiledLTS, ps: Any, pa: Any) -> IndexArray:
+    """The pair of each entry of ``C``'s backward index (``in_src``, ``in_act``)."""
+    n, k = C.n_states, max(C.n_actions, 1)
+    query = C.in_src.astype(np.int64) * k + C.in_act
+    keys = ps.astype(np.int64) * k + pa
+    if n * k <= 4 * max(C.n_transitions, 1):
+        # A dense (state, action) -> pair table: one lookup per entry, no search.
+        table = np.full(n * k, -1, dtype=np.int64)
+        table[keys] = np.arange(len(ps))
+        return table[query]
+    return np.searchsorted(keys, query)
 
 
 def _pair_label(C: CompiledLTS, ps: Any, k: int) -> str:
@@ -390,9 +429,41 @@ def _backward_search(
     return reached[:n], pred[:n].astype(np.int64)
 
 
+def _reverse_search(
+    mdp: _Mdp, seeds: BoolArray, usable: BoolArray | None = None
+) -> tuple[BoolArray, IndexArray]:
+    """:func:`_backward_search` over the transitions (of ``usable`` pairs), by the reverse index.
+
+    Builds the reverse CSR by compressing the cached index instead of
+    sorting, so a search costs a few passes over the transitions.
+    """
+    ptr, rsrc, rpair = mdp.reverse()
+    n = mdp.n
+    seed_idx = np.flatnonzero(seeds).astype(np.int32)
+    buffer = mdp.buffer()
+    if usable is None:
+        nnz = len(rsrc)
+        buffer[:nnz] = rsrc
+        indptr = ptr
+    else:
+        kept = np.flatnonzero(usable[rpair])
+        nnz = len(kept)
+        np.take(rsrc, kept, out=buffer[:nnz])
+        indptr = np.searchsorted(kept, ptr)
+    buffer[nnz : nnz + len(seed_idx)] = seed_idx
+    indices = buffer[: nnz + len(seed_idx)]
+    indptr = np.append(indptr, nnz + len(seed_idx)).astype(np.int32)
+    data = mdp.ones()[: len(indices)]
+    A = sp.csr_matrix((data, indices, indptr), shape=(n + 1, n + 1))
+    order, pred = breadth_first_order(A, n, directed=True, return_predecessors=True)
+    reached = np.zeros(n + 1, dtype=bool)
+    reached[order] = True
+    return reached[:n], pred[:n].astype(np.int64)
+
+
 def _prob0_complement(mdp: _Mdp, target: BoolArray) -> BoolArray:
     """``EF target``: the states with a positive probability of reaching ``target``."""
-    return _backward_search(mdp.n, mdp.src, mdp.dst, target)[0]
+    return _reverse_search(mdp, target)[0]
 
 
 def _prob1(mdp: _Mdp, target: BoolArray, positive: BoolArray) -> tuple[BoolArray, IndexArray]:
@@ -401,33 +472,56 @@ def _prob1(mdp: _Mdp, target: BoolArray, positive: BoolArray) -> tuple[BoolArray
     ``νW. μS. T ∪ {x | ∃a: post ∩ S ≠ ∅ ∧ post ⊆ W}``, started from
     ``W = EF T = positive`` (the first iterate from the top). Each outer step
     is one breadth-first search over the pairs whose outcomes all stay in
-    ``W``: ``O(k (n + m))`` for ``k`` outer steps. The choice per winning
+    ``W``: ``O(k (n + m))`` for ``k`` outer steps; between them, states left
+    without such a pair are peeled off at once (they cannot be in the next
+    iterate), which keeps ``k`` small. The choice per winning
     non-target state is a pair staying in the region with an outcome one
     step closer to the targets, so following it returns with probability 1.
     """
-    W = positive
+    rptr, _, rpair = mdp.reverse()
+    W = positive.copy()
+    outside = ~target
     usable = mdp.all_outcomes(W[mdp.dst])
-    e = usable[mdp.pair_of_edge]
+    count = np.bincount(mdp.ps[usable], minlength=mdp.n)
+    removed = np.flatnonzero(W & (count == 0) & outside)
+    stamp_pairs = np.empty(mdp.n_pairs, dtype=np.int64)
+    stamp_states = np.empty(mdp.n, dtype=np.int64)
     while True:
-        S, pred = _backward_search(mdp.n, mdp.src[e], mdp.dst[e], target)
+        # Peel: a state left without a usable pair is not in the next iterate,
+        # and its removal may leave others without one (a cheap cascade that
+        # saves most of the outer searches).
+        while len(removed):
+            W[removed] = False
+            into = rpair[_ranges(rptr[removed], rptr[removed + 1])]
+            bad = _distinct(into[usable[into]], stamp_pairs)
+            usable[bad] = False
+            src = mdp.ps[bad]
+            np.subtract.at(count, src, 1)
+            src = _distinct(src, stamp_states)
+            removed = src[(count[src] == 0) & W[src] & outside[src]]
+        S, pred = _reverse_search(mdp, target, usable)
         if np.array_equal(S, W):
             return W, _choice_towards(mdp, usable, pred, W & ~target)
-        # Only pairs with an outcome among the states just removed stop being usable.
-        removed = W & ~S
-        hit = np.zeros(mdp.n_pairs, dtype=bool)
-        hit[mdp.pair_of_edge[np.flatnonzero(e & removed[mdp.dst])]] = True
-        bad = np.flatnonzero(hit)
-        usable[bad] = False
-        e[_edges_of(mdp, bad)] = False
-        W = S
+        removed = np.flatnonzero(W & ~S)
+
+
+def _distinct(x: IndexArray, stamp: IndexArray) -> IndexArray:
+    """The distinct values of ``x`` (last occurrences, in order), without sorting."""
+    where = np.arange(len(x))
+    stamp[x] = where
+    return x[stamp[x] == where]
+
+
+def _ranges(lo: IndexArray, hi: IndexArray) -> IndexArray:
+    """The concatenated ranges ``lo[i]:hi[i]``."""
+    lens = hi - lo
+    offsets = np.arange(int(lens.sum())) - np.repeat(np.cumsum(lens) - lens, lens)
+    return np.repeat(lo, lens) + offsets
 
 
 def _edges_of(mdp: _Mdp, pairs: IndexArray) -> IndexArray:
     """The transition indices of ``pairs``."""
-    lo = mdp.ptr[pairs]
-    lens = mdp.ptr[pairs + 1] - lo
-    offsets = np.arange(int(lens.sum())) - np.repeat(np.cumsum(lens) - lens, lens)
-    return np.repeat(lo, lens) + offsets
+    return _ranges(mdp.ptr[pairs], mdp.ptr[pairs + 1])
 
 
 def _choice_towards(mdp: _Mdp, usable: BoolArray, pred: IndexArray, where: BoolArray) -> IndexArray:
