@@ -52,7 +52,7 @@ def slippery_lake(
     cells are goals, all absorbing. Returns the world and the goal indices.
     """
     rng = np.random.default_rng(seed)
-    side = int(np.sqrt(n_transitions / 12))
+    side = int(np.sqrt(n_transitions / 10.4))  # ~10.4 transitions per cell after merging
     n = side * side
     cells = np.arange(n)
     row, col = cells // side, cells % side

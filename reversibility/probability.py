@@ -20,9 +20,10 @@ by *interval iteration* (Haddad & Monmege 2014; Baier, Klein, Leuschner,
 Parker, Wunderlich 2017) after collapsing the end components of the
 remaining states: iterates from below and from above enclose the answer, and
 iteration stops when they are ``2 · precision`` apart; on slow worlds, by
-policy iteration with exact sparse solves and an a-posteriori certificate. The achieved bound is
-reported with every answer (``result.bound``). See :func:`return_probability`'s
-Notes for the proof, and ``docs/probability.md`` for the theory.
+policy iteration with exact sparse solves and an a-posteriori certificate.
+The achieved bound is reported with every answer (``result.bound``). See
+:func:`return_probability`'s Notes for the proofs, and ``docs/probability.md``
+for the theory.
 """
 
 from __future__ import annotations
@@ -217,7 +218,13 @@ class _Mdp:
     """
 
     def __init__(
-        self, n: int, ps: IndexArray, ptr: IndexArray, dst: IndexArray, prob: FloatArray
+        self,
+        n: int,
+        ps: IndexArray,
+        ptr: IndexArray,
+        dst: Any,
+        prob: FloatArray,
+        src: Any = None,
     ) -> None:
         self.n = n
         self.ps = ps
@@ -227,7 +234,7 @@ class _Mdp:
         self.n_pairs = len(ps)
         self.starts = ptr[:-1]
         self.pair_of_edge = np.repeat(np.arange(self.n_pairs, dtype=np.int64), np.diff(ptr))
-        self.src = ps[self.pair_of_edge]
+        self.src = ps[self.pair_of_edge] if src is None else src
         # Pairs are sorted by source: the groups of one source are contiguous.
         first = np.ones(self.n_pairs, dtype=bool)
         if self.n_pairs:
@@ -307,15 +314,15 @@ def _mdp_of(C: CompiledLTS) -> _Mdp:
         raise ProbabilityError(
             f"prob has shape {prob.shape}, expected one entry per transition {C.src.shape}"
         )
-    mdp = _Mdp(C.n_states, ps.astype(np.int64), ptr, C.dst.astype(np.int64), prob)
+    mdp = _Mdp(C.n_states, ps.astype(np.int64), ptr, C.dst, prob, src=C.src)
     mdp._reverse = (C.in_ptr, C.in_src, _pair_of_backward(C, ps, pa))
-    missing = np.isnan(prob)
-    if missing.any():
-        k = int(mdp.pair_of_edge[np.argmax(missing)])
-        raise ProbabilityError(f"pair {_pair_label(C, ps, k)} has a transition without 'prob'")
-    bad = ~((prob > 0.0) & (prob <= 1.0))
-    if bad.any():
-        e = int(np.argmax(bad))
+    fine = prob > 0.0
+    fine &= prob <= 1.0  # both false for nan
+    if not fine.all():
+        e = int(np.argmin(fine))
+        if np.isnan(prob[e]):
+            k = int(mdp.pair_of_edge[e])
+            raise ProbabilityError(f"pair {_pair_label(C, ps, k)} has a transition without 'prob'")
         k = int(mdp.pair_of_edge[e])
         raise ProbabilityError(
             f"pair {_pair_label(C, ps, k)} gives its transition to {C.states[C.dst[e]]!r} "
@@ -466,7 +473,9 @@ def _prob0_complement(mdp: _Mdp, target: BoolArray) -> BoolArray:
     return _reverse_search(mdp, target)[0]
 
 
-def _prob1(mdp: _Mdp, target: BoolArray, positive: BoolArray) -> tuple[BoolArray, IndexArray]:
+def _prob1(
+    mdp: _Mdp, target: BoolArray, positive: BoolArray, *, want_choice: bool = True
+) -> tuple[BoolArray, IndexArray]:
     """The strong-cyclic region (probability 1 under some policy) and a winning choice.
 
     ``νW. μS. T ∪ {x | ∃a: post ∩ S ≠ ∅ ∧ post ⊆ W}``, started from
@@ -501,6 +510,8 @@ def _prob1(mdp: _Mdp, target: BoolArray, positive: BoolArray) -> tuple[BoolArray
             removed = src[(count[src] == 0) & W[src] & outside[src]]
         S, pred = _reverse_search(mdp, target, usable)
         if np.array_equal(S, W):
+            if not want_choice:
+                return W, pred
             return W, _choice_towards(mdp, usable, pred, W & ~target)
         removed = np.flatnonzero(W & ~S)
 
@@ -517,11 +528,6 @@ def _ranges(lo: IndexArray, hi: IndexArray) -> IndexArray:
     lens = hi - lo
     offsets = np.arange(int(lens.sum())) - np.repeat(np.cumsum(lens) - lens, lens)
     return np.repeat(lo, lens) + offsets
-
-
-def _edges_of(mdp: _Mdp, pairs: IndexArray) -> IndexArray:
-    """The transition indices of ``pairs``."""
-    return _ranges(mdp.ptr[pairs], mdp.ptr[pairs + 1])
 
 
 def _choice_towards(mdp: _Mdp, usable: BoolArray, pred: IndexArray, where: BoolArray) -> IndexArray:
@@ -871,7 +877,7 @@ def probability_regions(G: nx.MultiDiGraph | CompiledLTS, targets: Iterable[Hash
     mdp = _mdp_of(C)
     target = _target_mask(C, targets)
     positive = _prob0_complement(mdp, target)
-    return Regions(zero=~positive, one=_prob1(mdp, target, positive)[0])
+    return Regions(zero=~positive, one=_prob1(mdp, target, positive, want_choice=False)[0])
 
 
 def return_probability(
