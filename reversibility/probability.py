@@ -57,6 +57,8 @@ __all__ = [
 
 #: The numeric methods of :func:`return_probability`.
 METHODS = ("auto", "interval")
+#: Targets solved together (one column each) by the bounded all-pairs question.
+BATCH_COLUMNS = 256
 #: The default absolute precision of the numeric answers (half the final gap
 #: between the lower and the upper iterate).
 DEFAULT_PRECISION = 1e-9
@@ -1226,7 +1228,12 @@ def reversibility_probability(
     ``K`` need no solve. The cost is ``Σ_K |K_s| · c(K)``, where ``|K_s|``
     counts the sources of ``K`` with an outcome elsewhere in ``K`` and
     ``c(K)`` is one :func:`return_probability` on ``K``: linear for worlds
-    of small components, quadratic in the size of one big component.
+    of small components, quadratic in the size of one big component. (The
+    unbounded questions differ per source in their qualitative sets and end
+    components, so each is its own solve.) With ``within=k`` the sources
+    of a component are solved together, one right-hand side per source in
+    blocks of 256: ``k`` sparse-times-dense products, ``O(k · m_K · |K_s|)``
+    arithmetic in few vectorised steps.
 
     Examples
     --------
@@ -1276,25 +1283,64 @@ def reversibility_probability(
         lo, hi = np.searchsorted(comp_sorted, [c, c + 1])
         members = by_comp[lo:hi]
         sub, local = _sub_mdp(mdp, comp, c, members)
-        for s in sources[comp[sources] == c].tolist():
+        here = sources[comp[sources] == c]
+        if k is not None:
+            # Bounded returns: every source of the component at once, one
+            # column per target (in blocks, to bound the memory).
+            for lo_b in range(0, len(here), BATCH_COLUMNS):
+                block = here[lo_b : lo_b + BATCH_COLUMNS]
+                back = _batched_within(sub, local[block], k)
+                for j, s in enumerate(block.tolist()):
+                    _pairs_of_source(mdp, values, s, comp, local, back[:, j])
+            continue
+        for s in here.tolist():
             target = np.zeros(sub.n, dtype=bool)
             target[local[s]] = True
-            if k is None:
-                res = _solve_reach(
-                    sub,
-                    target,
-                    precision=eps,
-                    max_iterations=budget,
-                    want_policy=False,
-                    policy_iteration=use_pi,
-                )
-                if res.method != "fixpoint":
-                    method = res.method
-            else:
-                res = _solve_reach_within(sub, target, k, want_policy=False)
+            res = _solve_reach(
+                sub,
+                target,
+                precision=eps,
+                max_iterations=budget,
+                want_policy=False,
+                policy_iteration=use_pi,
+            )
+            if res.method != "fixpoint":
+                method = res.method
             bound = max(bound, res.bound)
             _pairs_of_source(mdp, values, s, comp, local, res.values)
     return PairProbabilities(values, labels, bound, method)
+
+
+def _batched_within(sub: _Mdp, targets: IndexArray, k: int) -> FloatArray:
+    """``max P[reach {t_j} within k]`` for every state and every target ``t_j`` at once.
+
+    The backward induction of :func:`_solve_reach_within` on a matrix of
+    right-hand sides, one column per target, with the exact 0 and 1 sets
+    carried alongside as matrices too.
+    """
+    P = sub.matrix()
+    hits = P.copy()
+    hits.data[:] = 1.0
+    out_degree = np.diff(sub.ptr).astype(np.float64)[:, None]
+    columns = np.arange(len(targets))
+    is_target = np.zeros((sub.n, len(targets)), dtype=bool)
+    is_target[targets, columns] = True
+    V = is_target.astype(np.float64)
+    reach, sure = is_target.copy(), is_target.copy()
+
+    def best(q: Any, reduce: Any, fill: Any) -> Any:
+        out = np.full((sub.n, len(targets)), fill)
+        if sub.n_pairs:
+            out[sub.group_state] = reduce.reduceat(q, sub.group_starts, axis=0)
+        return out
+
+    for _ in range(k):
+        V_new = best(P @ V, np.maximum, 0.0)
+        reach = reach | best((hits @ reach.astype(np.float64)) > 0, np.logical_or, False)
+        sure = sure | best((hits @ sure.astype(np.float64)) == out_degree, np.logical_or, False)
+        V = np.where(is_target, 1.0, V_new)
+    clipped = np.clip(V, _ABOVE_ZERO, _BELOW_ONE)
+    return np.where(sure, 1.0, np.where(reach, clipped, 0.0))
 
 
 def _sub_mdp(mdp: _Mdp, comp: IndexArray, c: int, members: IndexArray) -> tuple[_Mdp, IndexArray]:

@@ -372,6 +372,18 @@ class TestReversibilityProbabilityLaw:
             exact = sum(q * back[s][t] for t, q in mdp[s, a])
             assert abs(value - float(exact)) <= max(p.bound, 1e-12)
 
+    @given(worlds(max_transitions=10), st.data(), st.integers(0, 3))
+    def test_bounded_all_pairs_agree_with_one_target_at_a_time(self, G, data, k):
+        with_probabilities(G, data)
+        p = rv.reversibility_probability(G, within=k)
+        for (s, a), value in p.items():
+            back = rv.return_probability(G, {s}, within=k)
+            outs = [(t, G[s][t][a]["prob"]) for t in lts.post(G, s, a)]
+            expected = sum(q * (1.0 if t == s else back[t]) for t, q in outs)
+            assert abs(value - expected) <= 1e-12
+            assert (value == 1.0) == all(t == s or back[t] == 1.0 for t, _ in outs)
+            assert (value == 0.0) == all(t != s and back[t] == 0.0 for t, _ in outs)
+
     def test_compiled_values_align_with_pairs(self):
         G = random_lake(4, 1)
         C = lts.compile(G)
