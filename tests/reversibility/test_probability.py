@@ -143,7 +143,11 @@ def mdp_from(edges):
 
 # --------------------------------------------------------------------------- gymnasium worlds
 
-gymnasium = pytest.importorskip("gymnasium", reason="gymnasium is a test extra")
+
+def gym():
+    """Gymnasium (a test extra), or skip the test that needs it."""
+    return pytest.importorskip("gymnasium", reason="gymnasium is a test extra")
+
 
 TOY_TEXT = [
     ("FrozenLake-v1", {"map_name": "4x4", "is_slippery": True}),
@@ -155,10 +159,11 @@ TOY_TEXT = [
 
 
 def toy(env_id, **kwargs):
-    return lts.from_gymnasium(gymnasium.make(env_id, **kwargs))
+    return lts.from_gymnasium(gym().make(env_id, **kwargs))
 
 
 def random_lake(size, seed, slippery=True):
+    gymnasium = gym()
     from gymnasium.envs.toy_text.frozen_lake import generate_random_map
 
     desc = generate_random_map(size=size, p=0.8, seed=seed)
@@ -452,11 +457,11 @@ class TestExpectedReturnTime:
                 return {x: v.get(x, Fraction(0)) if x in region else math.inf for x in G}
 
     @pytest.mark.parametrize(
-        "G",
+        "make",
         [
-            toy("FrozenLake-v1", map_name="4x4", is_slippery=True),
-            random_lake(5, 3),
-            mdp_from(
+            lambda: toy("FrozenLake-v1", map_name="4x4", is_slippery=True),
+            lambda: random_lake(5, 3),
+            lambda: mdp_from(
                 [
                     (0, "slow", 1, 0.1),
                     (0, "slow", 0, 0.9),
@@ -469,7 +474,8 @@ class TestExpectedReturnTime:
             ),
         ],
     )
-    def test_equals_an_exact_solve(self, G):
+    def test_equals_an_exact_solve(self, make):
+        G = make()
         target = 0 if 0 in G and G.in_degree(0) else min(G)
         for goal in (target, max(G.nodes)):
             t = rv.expected_return_time(G, {goal}, policy=True)
@@ -547,6 +553,7 @@ def test_the_probability_page_examples_run():
     import doctest
     from pathlib import Path
 
+    gym()  # the page's last example reads FrozenLake
     page = Path(__file__).resolve().parents[2] / "docs" / "probability.md"
     flags = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
     result = doctest.testfile(str(page), module_relative=False, optionflags=flags)
