@@ -211,6 +211,25 @@ class TestReturnProbabilityExact:
         assert np.array_equal(a.array, b.array) and dict(a) == dict(b)
 
 
+class TestPolicies:
+    @given(worlds(max_transitions=12), st.data())
+    def test_the_returned_policy_achieves_the_value(self, G, data):
+        with_probabilities(G, data)
+        if not len(G):
+            return
+        target = {min(G.nodes, key=repr)}
+        r = rv.return_probability(G, target, policy=True)
+        # The Markov chain of the policy: only its action at each state.
+        H = lts.from_transitions([], states=G.nodes)
+        for x, a in r.policy.items():
+            for t in lts.post(G, x, a):
+                H.add_edge(x, t, key=a, prob=G[x][t][a]["prob"])
+        achieved = exact_reach(H, target)
+        for x in G:
+            assert float(achieved[x]) >= r[x] - 2 * r.bound
+            assert (achieved[x] == 1) == (r[x] == 1.0)
+
+
 class TestSlowWorldsStaySound:
     def chain(self, length, stay, fail):
         """Each step advances with probability (1 - stay)(1 - fail), falls with (1 - stay) fail."""
