@@ -11,7 +11,8 @@ plus ``8 (n + 1)`` bytes of offsets, within the ~32 bytes/transition target.
 from __future__ import annotations
 
 from collections.abc import Hashable, Sequence
-from typing import Any
+from itertools import chain
+from typing import Any, NamedTuple
 
 import networkx as nx
 import numpy as np
@@ -20,9 +21,34 @@ import numpy.typing as npt
 from lts.core import check_world
 from lts.errors import LtsError
 
-__all__ = ["CompiledLTS", "compile"]
+__all__ = ["CompiledLTS", "Pairs", "compile"]
 
 IntArray = npt.NDArray[np.int32]
+
+
+class Pairs(NamedTuple):
+    """The enabled state-action pairs of a :class:`CompiledLTS`, in transition order.
+
+    Pair ``k`` is ``(src[k], act[k])``; its transitions (and outcomes
+    ``CompiledLTS.dst[ptr[k]:ptr[k + 1]]``) are ``ptr[k]:ptr[k + 1]``. The
+    arrays are read-only: one value is computed per world and shared.
+
+    Examples
+    --------
+    >>> import lts
+    >>> P = lts.compile(lts.from_transitions([(0, "a", 1), (0, "a", 0), (1, "b", 0)])).pairs()
+    >>> P.src.tolist(), P.act.tolist(), P.ptr.tolist(), P.size.tolist()
+    ([0, 1], [0, 1], [0, 2, 3], [2, 1])
+    """
+
+    src: IntArray
+    act: IntArray
+    ptr: npt.NDArray[np.int64]
+
+    @property
+    def size(self) -> npt.NDArray[np.int64]:
+        """The number of outcomes of each pair."""
+        return np.diff(self.ptr)
 
 
 def _dedup_sorted(
@@ -73,6 +99,7 @@ class CompiledLTS:
 
     __slots__ = (
         "_action_index",
+        "_pairs",
         "_state_index",
         "act",
         "actions",
@@ -138,6 +165,7 @@ class CompiledLTS:
         np.cumsum(np.bincount(dst, minlength=n), out=self.in_ptr[1:])
         self._state_index: dict[Hashable, int] | None = None
         self._action_index: dict[Hashable, int] | None = None
+        self._pairs: Pairs | None = None
 
     @classmethod
     def from_arrays(
@@ -257,14 +285,15 @@ class CompiledLTS:
         a, b = np.searchsorted(acts, j, "left"), np.searchsorted(acts, j, "right")
         return self.in_src[lo + a : lo + b]
 
-    def pairs(self) -> tuple[IntArray, IntArray, npt.NDArray[np.int64]]:
-        """The enabled state-action pairs, in transition order.
+    def pairs(self) -> Pairs:
+        """The enabled state-action pairs, in transition order, computed once.
 
         Returns
         -------
-        (pair_src, pair_act, pair_ptr)
-            Pair ``k`` is ``(pair_src[k], pair_act[k])``; its transitions are
-            ``pair_ptr[k]:pair_ptr[k+1]``.
+        Pairs
+            ``(src, act, ptr)``: pair ``k`` is ``(src[k], act[k])``; its
+            transitions are ``ptr[k]:ptr[k+1]``. The same read-only value is
+            returned on every call.
 
         Examples
         --------
@@ -273,16 +302,23 @@ class CompiledLTS:
         >>> ps, pa, ptr = C.pairs()
         >>> [(C.states[s], C.actions[a]) for s, a in zip(ps, pa)], ptr.tolist()
         ([(0, 'a'), (1, 'b')], [0, 2, 3])
+        >>> C.pairs() is C.pairs()
+        True
         """
-        m = self.n_transitions
-        start = np.ones(m, dtype=bool)
-        if m:
-            start[1:] = (self.src[1:] != self.src[:-1]) | (self.act[1:] != self.act[:-1])
-        idx = np.flatnonzero(start)
-        ptr = np.empty(len(idx) + 1, dtype=np.int64)
-        ptr[:-1] = idx
-        ptr[-1] = m
-        return self.src[idx], self.act[idx], ptr
+        if self._pairs is None:
+            m = self.n_transitions
+            start = np.ones(m, dtype=bool)
+            if m:
+                start[1:] = (self.src[1:] != self.src[:-1]) | (self.act[1:] != self.act[:-1])
+            idx = np.flatnonzero(start)
+            ptr = np.empty(len(idx) + 1, dtype=np.int64)
+            ptr[:-1] = idx
+            ptr[-1] = m
+            ps, pa = self.src[idx], self.act[idx]
+            for arr in (ps, pa, ptr):
+                arr.setflags(write=False)
+            self._pairs = Pairs(ps, pa, ptr)
+        return self._pairs
 
     def to_graph(self) -> nx.MultiDiGraph:
         """Convert back to a world on :class:`networkx.MultiDiGraph`.
@@ -339,18 +375,23 @@ def compile(G: nx.MultiDiGraph) -> CompiledLTS:
     ([0, 1], [0, 1], [1, 0])
     """
     check_world(G)
-    states = list(G.nodes)
+    # networkx's adjacency dict-of-dicts-of-dicts (G.succ without its view
+    # wrappers), flattened by C-level iteration in the order
+    # G.edges(keys=True) yields: by node, then neighbour, then key.
+    neighbours = list(G._succ.values())
+    states = list(G._succ)
     sidx = {s: i for i, s in enumerate(states)}
-    aidx: dict[Hashable, int] = {}
-    m = G.number_of_edges()
-    src = np.empty(m, dtype=np.int32)
-    act = np.empty(m, dtype=np.int32)
-    dst = np.empty(m, dtype=np.int32)
-    for e, (s, t, a) in enumerate(G.edges(keys=True)):
-        src[e] = sidx[s]
-        dst[e] = sidx[t]
-        j = aidx.get(a)
-        if j is None:
-            j = aidx[a] = len(aidx)
-        act[e] = j
+    keydicts = list(chain.from_iterable(map(dict.values, neighbours)))
+    labels = list(chain.from_iterable(keydicts))
+    aidx = {a: j for j, a in enumerate(dict.fromkeys(labels))}
+    n, pairs_st, m = len(states), len(keydicts), len(labels)
+    fanout = np.fromiter(map(len, neighbours), dtype=np.int64, count=n)
+    src = np.repeat(np.arange(n, dtype=np.int32), fanout)
+    dst = np.fromiter(
+        map(sidx.__getitem__, chain.from_iterable(neighbours)), dtype=np.int32, count=pairs_st
+    )
+    if m != pairs_st:  # parallel edges: one (source, target) entry per key
+        keys_per = np.fromiter(map(len, keydicts), dtype=np.int64, count=pairs_st)
+        src, dst = np.repeat(src, keys_per), np.repeat(dst, keys_per)
+    act = np.fromiter(map(aidx.__getitem__, labels), dtype=np.int32, count=m)
     return CompiledLTS(states, list(aidx), src, act, dst, graph=dict(G.graph))

@@ -16,8 +16,9 @@ Examples
 [((0, 0), (10, 10), (10, 10))]
 """
 
-import refinement.strategies as strategies
-from refinement.errors import RefinementError, Violation
+from typing import Any
+
+from refinement.errors import RefinementError, RefinementTypeError, Violation
 from refinement.maps import (
     Composite,
     Identity,
@@ -40,6 +41,7 @@ __all__ = [
     "RefinedModel",
     "Refinement",
     "RefinementError",
+    "RefinementTypeError",
     "Violation",
     "as_state_map",
     "compose",
@@ -51,3 +53,13 @@ __all__ = [
     "strategies",
     "violations",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    # refinement.strategies imports Hypothesis: it loads on first use, so
+    # `import refinement` stays light (as lts.strategies does for lts).
+    if name == "strategies":
+        import importlib
+
+        return importlib.import_module("refinement.strategies")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

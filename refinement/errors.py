@@ -12,7 +12,7 @@ from typing import Any, NamedTuple
 
 from lts.errors import ReversibilityError
 
-__all__ = ["SHOWN_VIOLATIONS", "RefinementError", "Violation"]
+__all__ = ["SHOWN_VIOLATIONS", "RefinementError", "RefinementTypeError", "Violation"]
 
 #: How many violations the message of a :class:`RefinementError` spells out;
 #: all of them are in :attr:`RefinementError.violations`.
@@ -112,3 +112,19 @@ image of no state of the fine world; the transition (0, 'a', 0) of the fine worl
             f"the state map is not a refinement ({len(found)} {noun}): {shown}{more}",
             violations=found,
         )
+
+
+class RefinementTypeError(RefinementError, TypeError):
+    """A refinement built from a value of the wrong type (not a map, not a bool, not a tuple).
+
+    Also a :class:`RefinementError`, so code catching that keeps working.
+
+    Examples
+    --------
+    >>> import refinement
+    >>> refinement.projection(("x",))
+    Traceback (most recent call last):
+    ...
+    refinement.errors.RefinementTypeError: projection indices must be non-negative integers, \
+got 'x' in ('x',)
+    """

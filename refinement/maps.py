@@ -21,7 +21,7 @@ from typing import Any
 import networkx as nx
 
 import lts
-from refinement.errors import RefinementError, Violation
+from refinement.errors import RefinementError, RefinementTypeError, Violation
 from reversibility import Reversibility
 
 __all__ = [
@@ -129,7 +129,7 @@ class Projection:
         idx = tuple(indices)
         for i in idx:
             if isinstance(i, bool) or not isinstance(i, int) or i < 0:
-                raise RefinementError(
+                raise (RefinementError if isinstance(i, int) else RefinementTypeError)(
                     f"projection indices must be non-negative integers, got {i!r} in {idx!r}"
                 )
         if len(set(idx)) != len(idx):
@@ -243,7 +243,7 @@ def as_state_map(state_map: Any) -> Callable[[Any], Any]:
         return _Table(state_map)
     if callable(state_map):
         return state_map
-    raise RefinementError(
+    raise RefinementTypeError(
         f"a state map must be a callable, a mapping or a Refinement, got {state_map!r}"
     )
 
@@ -261,7 +261,7 @@ def _apply(f: Callable[[Any], Any], s: Any) -> Any:
     try:
         hash(x)
     except TypeError as err:
-        raise RefinementError(
+        raise RefinementTypeError(
             f"state {s!r} maps to {x!r}, which is not hashable and so cannot be a state"
         ) from err
     return x
@@ -330,7 +330,7 @@ def violations(fine: nx.MultiDiGraph, coarse: nx.MultiDiGraph, state_map: Any) -
     return found
 
 
-def _world_repr(G: nx.MultiDiGraph) -> str:
+def world_repr(G: nx.MultiDiGraph) -> str:
     """``lts.from_transitions(...)`` for a small world, a summary for a large one."""
     m = G.number_of_edges()
     if m > SHOWN_TRANSITIONS:
@@ -420,7 +420,7 @@ class Refinement:
         self._table: dict[Any, Any] | None = None
         self._fibres: dict[Any, frozenset[Any]] | None = None
         if not isinstance(check, bool):
-            raise RefinementError(f"check={check!r} must be a bool")
+            raise RefinementTypeError(f"check={check!r} must be a bool")
         if check:
             found = violations(fine, coarse, self._f)
             if found:
@@ -506,7 +506,7 @@ class Refinement:
         try:
             u, a, v = t
         except (TypeError, ValueError) as err:
-            raise RefinementError(f"{t!r} is not a (source, action, target) triple") from err
+            raise RefinementTypeError(f"{t!r} is not a (source, action, target) triple") from err
         if u not in self.fine or not self.fine.has_edge(u, v, key=a):
             raise RefinementError(f"{t!r} is not a transition of the fine world")
         return (self(u), a, self(v))
@@ -543,9 +543,7 @@ class Refinement:
         return sorted(found, key=repr)
 
     def __repr__(self) -> str:
-        return (
-            f"Refinement({_world_repr(self.fine)}, {_world_repr(self.coarse)}, {self.state_map!r})"
-        )
+        return f"Refinement({world_repr(self.fine)}, {world_repr(self.coarse)}, {self.state_map!r})"
 
     def _repr_pretty_(self, printer: Any, cycle: bool) -> None:
         # Hypothesis prints falsifying examples with its pretty printer.
@@ -607,11 +605,11 @@ def compose(q: Any, p: Any, *, check: bool = False) -> Any:
         if not _same_world(p.coarse, q.fine):
             raise RefinementError(
                 "cannot compose: the coarse world of p, "
-                f"{_world_repr(p.coarse)}, is not the fine world of q, {_world_repr(q.fine)}"
+                f"{world_repr(p.coarse)}, is not the fine world of q, {world_repr(q.fine)}"
             )
         return Refinement(p.fine, q.coarse, Composite(q._f, p._f), check=check)
     if isinstance(q, Refinement) or isinstance(p, Refinement):
-        raise RefinementError(
+        raise RefinementTypeError(
             "compose needs two refinements or two state maps, got "
             f"{type(q).__name__} and {type(p).__name__}"
         )
@@ -708,7 +706,7 @@ def path_refinement(p: Refinement, max_length: int, *, check: bool = False) -> R
     ((0,), Path(('a', 'b')), (0,))
     """
     if not isinstance(p, Refinement):
-        raise RefinementError(f"path_refinement needs a Refinement, got {p!r}")
+        raise RefinementTypeError(f"path_refinement needs a Refinement, got {p!r}")
     return Refinement(
         lts.path_closure(p.fine, max_length),
         lts.path_closure(p.coarse, max_length),

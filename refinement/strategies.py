@@ -29,7 +29,7 @@ from hypothesis.errors import InvalidArgument
 
 import lts
 from lts.strategies import vector_worlds, worlds
-from refinement.maps import Refinement, _world_repr, projection
+from refinement.maps import Refinement, projection, world_repr
 from reversibility import Reversibility, ReversibilityModel, Shift
 
 __all__ = [
@@ -63,8 +63,8 @@ class RefinementCase(NamedTuple):
 
     def __repr__(self) -> str:
         return (
-            f"RefinementCase(coarse={_world_repr(self.coarse)}, "
-            f"fine={_world_repr(self.fine)}, p={self.p.state_map!r})"
+            f"RefinementCase(coarse={world_repr(self.coarse)}, "
+            f"fine={world_repr(self.fine)}, p={self.p.state_map!r})"
         )
 
     def _repr_pretty_(self, printer: Any, cycle: bool) -> None:

@@ -12,9 +12,10 @@ Examples
 """
 
 from lts.errors import ReversibilityError
-from reversibility.classify import classify, classify_reference
+from reversibility.classification import classify, classify_reference, is_reversible
+from reversibility.definition import Definition
 from reversibility.empirical import ReversibilityLearner, compare, empirical_world
-from reversibility.errors import OptionError
+from reversibility.errors import ModelError, OptionError, SearchBudgetExceeded
 from reversibility.holding import (
     Reversibility,
     as_reversibility,
@@ -24,12 +25,11 @@ from reversibility.holding import (
     holds_weakly,
 )
 from reversibility.model import ModelBase, ReversibilityModel, Rule, Shift
-from reversibility.pairs import candidate_reverses, is_reversible
+from reversibility.pairs import candidate_reverses
 from reversibility.plans import PlanReport, PlanStep, check_plan
 from reversibility.returns import Strategy, classify_strategies, return_strategy
 from reversibility.reversals import (
     ConformantResult,
-    SearchBudgetExceeded,
     classify_sequences,
     conformant_reversal,
     shortest_reversal,
@@ -37,7 +37,9 @@ from reversibility.reversals import (
 
 __all__ = [
     "ConformantResult",
+    "Definition",
     "ModelBase",
+    "ModelError",
     "OptionError",
     "PlanReport",
     "PlanStep",

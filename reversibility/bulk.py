@@ -174,7 +174,7 @@ def _distances(C: CompiledLTS, metric: Any) -> _Distances | None:
     return _Distances(metric, V)
 
 
-class _Layout:
+class Layout:
     """Index arrays shared by both paths, each computed once and only when used."""
 
     def __init__(self, C: CompiledLTS) -> None:
@@ -209,7 +209,7 @@ class _Layout:
 # --------------------------------------------------------------------------- fast
 
 
-def _fast_undoable(L: _Layout, *, pooled: bool, exact: bool, hold: str) -> BoolArray:
+def fast_undoable(L: Layout, *, pooled: bool, exact: bool, hold: str) -> BoolArray:
     """Undoable transitions for single-action reverses with trivial balls.
 
     ``pooled`` means ``ε' = inf`` (``X_e`` is the pair's whole post),
@@ -269,7 +269,7 @@ def _fast_undoable(L: _Layout, *, pooled: bool, exact: bool, hold: str) -> BoolA
 
 
 def _membership(
-    L: _Layout, D: _Distances, eps_prime: float, *, per_transition: bool
+    L: Layout, D: _Distances, eps_prime: float, *, per_transition: bool
 ) -> tuple[IntArray, IntArray, IntArray, int]:
     """The sets ``X_e`` as rows ``(group, member transition)``.
 
@@ -306,7 +306,7 @@ def _ambiguous_paths(C: CompiledLTS) -> bool:
 
 
 def _model_candidates(
-    C: CompiledLTS, L: _Layout, model: ModelBase
+    C: CompiledLTS, L: Layout, model: ModelBase
 ) -> tuple[IntArray, IntArray] | None:
     """Rows ``(transition, reverse action)`` of the model; ``None`` if one is a sequence."""
     index = {a: j for j, a in enumerate(C.actions)}
@@ -326,8 +326,8 @@ def _model_candidates(
     return np.asarray(rows_e, dtype=np.int64), np.asarray(rows_b, dtype=np.int64)
 
 
-def _general_undoable(
-    L: _Layout,
+def general_undoable(
+    L: Layout,
     D: _Distances,
     *,
     hold: str,
@@ -439,7 +439,7 @@ def classify_compiled(
     D = _distances(C, metric)
     if D is None:
         return None
-    L = _Layout(C)
+    L = Layout(C)
     candidates = None
     if isinstance(reverses, ModelBase):
         candidates = _model_candidates(C, L, reverses)
@@ -449,9 +449,9 @@ def classify_compiled(
     if candidates is None and (D.discrete or pooled_ok) and D.trivial(eps):
         pooled = eps_prime == math.inf
         exact = D.discrete and eps < math.inf
-        undoable = _fast_undoable(L, pooled=pooled, exact=exact, hold=hold)
+        undoable = fast_undoable(L, pooled=pooled, exact=exact, hold=hold)
     else:
-        undoable = _general_undoable(
+        undoable = general_undoable(
             L, D, hold=hold, eps=eps, eps_prime=eps_prime, candidates=candidates
         )
     if pair == "strong":

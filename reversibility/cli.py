@@ -18,7 +18,7 @@ import networkx as nx
 
 import lts
 from lts.examples import EXAMPLES
-from reversibility.classify import classify
+from reversibility import classify
 
 __all__ = ["build_parser", "main"]
 

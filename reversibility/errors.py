@@ -1,4 +1,9 @@
-"""Exceptions of the :mod:`reversibility` package, rooted in :class:`ReversibilityError`."""
+"""Exceptions of the :mod:`reversibility` package, rooted in :class:`ReversibilityError`.
+
+A wrong *value* raises a class that is also a :class:`ValueError`, a wrong
+*type* one that is also a :class:`TypeError`, so callers may catch either
+the project's root or the built-in they expect.
+"""
 
 from __future__ import annotations
 
@@ -8,11 +13,74 @@ from typing import Any
 
 from lts.errors import LtsError, ReversibilityError
 
-__all__ = ["LtsError", "OptionError", "ReversibilityError", "check_option", "check_tolerance"]
+__all__ = [
+    "LtsError",
+    "ModelError",
+    "ModelTypeError",
+    "OptionError",
+    "OptionTypeError",
+    "ReversibilityError",
+    "SearchBudgetExceeded",
+    "check_option",
+    "check_tolerance",
+]
 
 
 class OptionError(ReversibilityError, ValueError):
     """An option with a value that is not one of the accepted ones."""
+
+
+class OptionTypeError(OptionError, TypeError):
+    """An option of the wrong type (a string where a number is expected, say).
+
+    Also an :class:`OptionError`, so code catching that keeps working.
+
+    Examples
+    --------
+    >>> issubclass(OptionTypeError, TypeError), issubclass(OptionTypeError, OptionError)
+    (True, True)
+    """
+
+
+class ModelError(LtsError):
+    """A malformed reversibility or reversibility model (a bad rule, shift or claim).
+
+    A subclass of :class:`lts.LtsError` for one release, so code that caught
+    the :mod:`lts` error these cases raised before keeps working.
+    """
+
+
+class ModelTypeError(ModelError, TypeError):
+    """A reversibility or model built from a value of the wrong type (unhashable, not callable)."""
+
+
+class SearchBudgetExceeded(ReversibilityError):
+    """A bounded search stored its budget of belief states before it could decide.
+
+    Raised by :func:`~reversibility.classify_sequences` (which must answer
+    ``True`` or ``False`` and cannot when the budget runs out);
+    :func:`~reversibility.conformant_reversal` reports the same situation as
+    ``status="exhausted"`` instead.
+
+    Attributes
+    ----------
+    result : ConformantResult
+        The search that ran out.
+
+    Examples
+    --------
+    >>> import reversibility as rv
+    >>> from lts.examples import pushing_corridor
+    >>> try:
+    ...     rv.classify_sequences(pushing_corridor(), hold="strong", max_length=12, budget=2)
+    ... except rv.SearchBudgetExceeded as err:
+    ...     print(err.result.status, err.result.explored)
+    exhausted 2
+    """
+
+    def __init__(self, message: str, result: Any) -> None:
+        super().__init__(message)
+        self.result = result
 
 
 def check_option(name: str, value: Any, accepted: Iterable[Any]) -> Any:
@@ -30,7 +98,8 @@ def check_option(name: str, value: Any, accepted: Iterable[Any]) -> Any:
     accepted = tuple(accepted)
     if not isinstance(value, str) or value not in accepted:
         listed = ", ".join(repr(a) for a in accepted)
-        raise OptionError(f"{name}={value!r} is not accepted; expected one of {listed}")
+        cls = OptionError if isinstance(value, str) else OptionTypeError
+        raise cls(f"{name}={value!r} is not accepted; expected one of {listed}")
     return value
 
 
@@ -48,11 +117,13 @@ def check_tolerance(name: str, value: Any) -> float:
     >>> check_tolerance("eps", "1")
     Traceback (most recent call last):
     ...
-    reversibility.errors.OptionError: eps='1' must be a non-negative number or math.inf
+    reversibility.errors.OptionTypeError: eps='1' must be a non-negative number or math.inf
     """
     # float("1") would succeed: a string is refused as a tolerance, not parsed.
     numeric = isinstance(value, numbers.Real) and not isinstance(value, bool)
-    v = float(value) if numeric else float("nan")
+    if not numeric:
+        raise OptionTypeError(f"{name}={value!r} must be a non-negative number or math.inf")
+    v = float(value)
     if not v >= 0.0:
         raise OptionError(f"{name}={value!r} must be a non-negative number or math.inf")
     return v

@@ -16,6 +16,7 @@ labels a transition is one action (see :func:`post`).
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable, Hashable
 from typing import Any, NamedTuple
 
@@ -23,7 +24,8 @@ import networkx as nx
 
 import lts
 from lts.metrics import discrete
-from reversibility.errors import check_option, check_tolerance
+from reversibility.definition import STRENGTHS
+from reversibility.errors import ModelError, check_option, check_tolerance
 
 __all__ = [
     "STRENGTHS",
@@ -34,11 +36,10 @@ __all__ = [
     "holds",
     "holds_strongly",
     "holds_weakly",
-    "post",
+    "post_action",
 ]
 
 Metric = Callable[[Any, Any], float]
-STRENGTHS = ("strong", "weak")
 
 
 class Reversibility(NamedTuple):
@@ -76,7 +77,7 @@ def as_reversibility(r: Any) -> Reversibility:
 
     Raises
     ------
-    LtsError
+    ModelError
         If ``r`` has neither form.
 
     Examples
@@ -86,7 +87,7 @@ def as_reversibility(r: Any) -> Reversibility:
     >>> as_reversibility(("s", "a"))
     Traceback (most recent call last):
     ...
-    lts.errors.LtsError: ('s', 'a') is not a reversibility: expected (s, a, s', ā) or ...
+    reversibility.errors.ModelError: ('s', 'a') is not a reversibility: ...
     """
     if isinstance(r, Reversibility):
         return r
@@ -98,10 +99,10 @@ def as_reversibility(r: Any) -> Reversibility:
         and all(isinstance(half, tuple) and len(half) == 2 for half in r)
     ):
         return Reversibility.from_pairs(r)
-    raise lts.LtsError(f"{r!r} is not a reversibility: expected (s, a, s', ā) or ((s, a), (s', ā))")
+    raise ModelError(f"{r!r} is not a reversibility: expected (s, a, s', ā) or ((s, a), (s', ā))")
 
 
-def post(G: nx.MultiDiGraph, x: Any, a: Any) -> set[Any]:
+def post_action(G: nx.MultiDiGraph, x: Any, a: Any) -> set[Any]:
     """``post(x, a)``, where a label of the world at ``x`` is one action, even a :class:`lts.Path`.
 
     In the path world (:func:`lts.path_closure`) the labels themselves are
@@ -119,8 +120,10 @@ def post(G: nx.MultiDiGraph, x: Any, a: Any) -> set[Any]:
     --------
     >>> G = lts.from_transitions([(0, "a", 1), (1, "b", 2)])
     >>> P = lts.path_closure(G, 2)
-    >>> post(P, 0, lts.Path("ab")), lts.post(P, 0, lts.Path("ab")), post(G, 0, lts.Path("ab"))
-    ({2}, set(), {2})
+    >>> post_action(P, 0, lts.Path("ab")), lts.post(P, 0, lts.Path("ab"))
+    ({2}, set())
+    >>> post_action(G, 0, lts.Path("ab"))
+    {2}
     """
     if isinstance(a, lts.Path) and isinstance(G, nx.MultiDiGraph):
         try:
@@ -165,7 +168,7 @@ def forward_outcomes(
     r = as_reversibility(r)
     d = _metric(metric)
     ep = check_tolerance("eps_prime", eps_prime)
-    return {x for x in post(G, r.source, r.action) if d(x, r.target) <= ep}
+    return {x for x in post_action(G, r.source, r.action) if d(x, r.target) <= ep}
 
 
 def holds_weakly(
@@ -197,7 +200,7 @@ def holds_weakly(
     return any(
         d(y, s) <= e
         for x in forward_outcomes(G, r, metric=d, eps_prime=eps_prime)
-        for y in post(G, x, r.reverse)
+        for y in post_action(G, x, r.reverse)
     )
 
 
@@ -231,7 +234,7 @@ def holds_strongly(
         return False
     s = r.source
     for x in X:
-        ys = post(G, x, r.reverse)
+        ys = post_action(G, x, r.reverse)
         # "every y has d(y, s) ≤ ε", not "no y has d(y, s) > ε": the two
         # differ on a NaN distance (inf - inf under Manhattan), which must fail.
         if not ys or not all(d(y, s) <= e for y in ys):
@@ -312,3 +315,15 @@ def holds(
     if strength == "strong":
         return holds_strongly(G, r, metric=metric, eps=eps, eps_prime=eps_prime)
     return holds_weakly(G, r, metric=metric, eps=eps, eps_prime=eps_prime)
+
+
+def __getattr__(name: str) -> Any:
+    # Deprecated aliases, kept for one release.
+    if name == "post":
+        warnings.warn(
+            "reversibility.holding.post is renamed post_action (lts.post is the world's own post)",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return post_action
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -19,8 +19,9 @@ from typing import Any, NamedTuple
 import networkx as nx
 
 import lts
-from reversibility.errors import check_option, check_tolerance
-from reversibility.holding import STRENGTHS, Metric, Reversibility, as_reversibility, holds
+from reversibility.definition import STRENGTHS
+from reversibility.errors import ModelError, ModelTypeError, check_option, check_tolerance
+from reversibility.holding import Metric, Reversibility, as_reversibility, holds
 
 __all__ = ["ModelBase", "ReversibilityModel", "Rule", "Shift"]
 
@@ -43,9 +44,9 @@ class Shift:
 
     def __call__(self, x: Any) -> tuple[Any, ...]:
         if not isinstance(x, tuple):
-            raise lts.LtsError(f"state {x!r} is not a tuple; the shift {self.delta!r} needs one")
+            raise ModelTypeError(f"state {x!r} is not a tuple; the shift {self.delta!r} needs one")
         if len(x) != len(self.delta):
-            raise lts.LtsError(
+            raise ModelError(
                 f"state {x!r} has {len(x)} coordinates, the shift "
                 f"{self.delta!r} has {len(self.delta)}"
             )
@@ -262,7 +263,7 @@ Rule((100, -100) -> (-100, 100), expect=Shift((100, -100)))])
             try:
                 hash(value)
             except TypeError as err:
-                raise lts.LtsError(f"{what} {value!r} is not hashable") from err
+                raise ModelTypeError(f"{what} {value!r} is not hashable") from err
         if r not in self._entries:
             self._entries[r] = None
             self._by_transition.setdefault((r.source, r.action, r.target), set()).add(r.reverse)
@@ -288,12 +289,12 @@ Rule((100, -100) -> (-100, 100), expect=Shift((100, -100)))])
         True
         """
         if expect is not None and not callable(expect):
-            raise lts.LtsError(f"expect={expect!r} must be callable or None")
+            raise ModelTypeError(f"expect={expect!r} must be callable or None")
         for value, what in ((action, "action"), (reverse, "reverse")):
             try:
                 hash(value)
             except TypeError as err:
-                raise lts.LtsError(f"{what} {value!r} of a rule is not hashable") from err
+                raise ModelTypeError(f"{what} {value!r} of a rule is not hashable") from err
         rule = Rule(action, reverse, expect)
         self._rules.append(rule)
         self._rules_by_action.setdefault(action, []).append(rule)

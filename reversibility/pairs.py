@@ -8,75 +8,22 @@ The pair ``(s, a)`` with ``post(s, a) ≠ ∅`` is *strongly* reversible when
 
 from __future__ import annotations
 
+import warnings
 from typing import Any
 
 import networkx as nx
+import numpy as np
+import numpy.typing as npt
 
 import lts
-from reversibility.errors import OptionError, check_option, check_tolerance
-from reversibility.holding import STRENGTHS, Metric, Reversibility, holds, post
+from lts.compiled import CompiledLTS
+from reversibility.bulk import classify_compiled
+from reversibility.definition import STRENGTHS, Definition, Kind
+from reversibility.errors import OptionError, check_tolerance
+from reversibility.holding import Metric, Reversibility, holds, post_action
 from reversibility.model import ModelBase
-from reversibility.returns import is_reversible_by_strategies
-from reversibility.reversals import is_reversible_by_sequences
 
-__all__ = ["PAIRS", "REVERSES", "candidate_reverses", "is_reversible"]
-
-PAIRS = ("strong", "weak")
-#: The accepted string values of ``reverses=``; a model is accepted as well.
-#: Further kinds of reverses are added here and dispatched at the top of
-#: :func:`is_reversible` and :func:`~reversibility.classify`.
-REVERSES = ("actions", "sequences", "strategies")
-
-
-def _check_reverses(reverses: Any) -> None:
-    """The one place where ``reverses=`` is validated (a string of ``REVERSES`` or a model)."""
-    if isinstance(reverses, ModelBase):
-        return
-    if not isinstance(reverses, str) or reverses not in REVERSES:
-        listed = ", ".join(repr(r) for r in REVERSES)
-        raise OptionError(
-            f"reverses={reverses!r} is not accepted; expected one of {listed} "
-            "or a reversibility model (a reversibility.ModelBase)"
-        )
-
-
-def _check_no_length(max_length: int | None) -> None:
-    """Strategies take no length bound (a closed-loop return is not a sequence)."""
-    if max_length is not None:
-        raise OptionError(
-            f"max_length={max_length!r} only applies to reverses='sequences' with "
-            "hold='strong'; return strategies take no length bound"
-        )
-
-
-def _check_action_options(
-    *,
-    reverses: Any,
-    pair: str,
-    hold: str,
-    eps: float,
-    eps_prime: float,
-    max_length: int | None,
-) -> None:
-    """Validate the options of single-action and model reverses.
-
-    Reached only after the dispatch on other kinds of reverses, so a string
-    other than ``"actions"`` here is one that was accepted but not dispatched.
-    """
-    if not isinstance(reverses, ModelBase) and reverses != "actions":
-        raise OptionError(
-            f"reverses={reverses!r} is accepted but has no handler here; "
-            "only 'actions' and models are classified by reversibility.pairs"
-        )
-    check_option("pair", pair, PAIRS)
-    check_option("hold", hold, STRENGTHS)
-    check_tolerance("eps", eps)
-    check_tolerance("eps_prime", eps_prime)
-    if max_length is not None:
-        raise OptionError(
-            f"max_length={max_length!r} only applies to reverses='sequences' with "
-            "hold='strong'; single actions and models take no length bound"
-        )
+__all__ = ["KIND", "answer_pair", "candidate_reverses", "classify_world"]
 
 
 def candidate_reverses(
@@ -101,7 +48,9 @@ def candidate_reverses(
     >>> sorted(candidate_reverses(G, 0, "a", 1))
     ['b', 'c']
     """
-    _check_reverses(reverses)
+    from reversibility.kinds import kind_of  # the registry imports this module
+
+    kind_of(reverses)
     if isinstance(reverses, ModelBase):
         return reverses.reverses_for(s, a, t)
     if reverses != "actions":
@@ -112,124 +61,123 @@ def candidate_reverses(
     d = lts.metrics.discrete if metric is None else metric
     ep = check_tolerance("eps_prime", eps_prime)
     found: set[Any] = set()
-    for x in post(G, s, a):
+    for x in post_action(G, s, a):
         if d(x, t) <= ep:
             for keys in G.succ[x].values():
                 found.update(keys)
     return found
 
 
-def is_reversible(
-    G: nx.MultiDiGraph,
-    s: Any,
-    a: Any,
-    *,
-    pair: str = "strong",
-    hold: str = "strong",
-    reverses: Any = "actions",
-    metric: Metric | None = None,
-    eps: float = 0.0,
-    eps_prime: float = 0.0,
-    max_length: int | None = None,
-) -> bool:
-    """Whether the state-action pair ``(s, a)`` is reversible (SPEC §2.4).
+def answer_pair(G: nx.MultiDiGraph, s: Any, a: Any, d: Definition) -> bool:
+    """Single actions or a model's reverses on one pair: the readable reference.
 
-    Parameters
-    ----------
-    G : networkx.MultiDiGraph
-        The world.
-    s, a : hashable
-        The pair. If ``a`` is not enabled at ``s`` the answer is ``False``:
-        there is nothing to undo.
-    pair : {"strong", "weak"}
-        Every outcome (strong) or some outcome (weak) must be undoable.
-    hold : {"strong", "weak"}
-        How each reversibility must hold (:func:`~reversibility.holds`).
-    reverses : "actions" or ReversibilityModel
-        The candidate reverses: any single action of the world, or only the
-        model's reversibilities. ``"sequences"`` (the path world, see
-        :func:`~reversibility.reversals.is_reversible_by_sequences`) and
-        ``"strategies"`` (closed-loop returns, ``hold`` also
-        ``"strong-cyclic"``, see
-        :func:`~reversibility.returns.is_reversible_by_strategies`) are
-        answered by their own modules.
-    metric, eps, eps_prime
-        As for :func:`~reversibility.holds`.
-    max_length : int, optional
-        Used by ``reverses="sequences"`` with ``hold="strong"``; with single
-        actions or a model it must stay ``None``.
-
-    Returns
-    -------
-    bool
-
-    Raises
-    ------
-    LtsError
-        If ``s`` is not a state of ``G``.
-    OptionError
-        On an unknown option value, a negative tolerance, or ``max_length``
-        given where it does not apply.
+    Reads only ``G.succ`` of ``s``, of its outcomes and of where their
+    reverses lead. This is :func:`~reversibility.is_reversible` once the
+    options are validated into ``d``.
 
     Notes
     -----
     With ``c = |post(s, a)|`` outcomes this evaluates ``O(c)`` candidate
-    sets and, per candidate, :func:`~reversibility.holds`. It is the
-    readable reference; :func:`~reversibility.classify` answers every pair
-    at once on arrays.
-
-    References
-    ----------
-    Kruusmaa, Gavshin, Eppendahl, "Don't Do Things You Can't Undo", §II
-    ("a total of four definitions").
+    sets and, per candidate, :func:`~reversibility.holds`.
 
     Examples
     --------
     >>> from lts.examples import slippery_ledge
-    >>> G = slippery_ledge()
-    >>> is_reversible(G, "safe", "step", pair="weak"), is_reversible(G, "safe", "step")
-    (True, False)
-    >>> is_reversible(G, "fallen", "step")
+    >>> from reversibility.kinds import KINDS
+    >>> answer_pair(slippery_ledge(), "safe", "step", Definition.build(KINDS["actions"]))
     False
     """
-    _check_reverses(reverses)
-    # Other kinds of reverses (sequences, strategies) are dispatched here,
-    # before the options that only single actions and models share.
-    path: dict[str, Any] = {"pair": pair, "hold": hold, "metric": metric, "eps": eps}
-    if isinstance(reverses, str) and reverses == "sequences":
-        return is_reversible_by_sequences(
-            G, s, a, eps_prime=eps_prime, max_length=max_length, **path
-        )
-    if isinstance(reverses, str) and reverses == "strategies":
-        _check_no_length(max_length)
-        return is_reversible_by_strategies(G, s, a, eps_prime=eps_prime, **path)
-    _check_action_options(
-        reverses=reverses,
-        pair=pair,
-        hold=hold,
-        eps=eps,
-        eps_prime=eps_prime,
-        max_length=max_length,
-    )
-    outcomes = post(G, s, a)
+    outcomes = post_action(G, s, a)
     if not outcomes:
         return False
+    reverses = "actions" if d.model is None else d.model
 
     def undoable(t: Any) -> bool:
         return any(
             holds(
                 G,
                 Reversibility(s, a, t, b),
-                strength=hold,
-                metric=metric,
-                eps=eps,
-                eps_prime=eps_prime,
+                strength=d.hold,
+                metric=d.metric,
+                eps=d.eps,
+                eps_prime=d.eps_prime,
             )
             for b in candidate_reverses(
-                G, s, a, t, reverses=reverses, metric=metric, eps_prime=eps_prime
+                G, s, a, t, reverses=reverses, metric=d.metric, eps_prime=d.eps_prime
             )
         )
 
-    if pair == "strong":
+    if d.pair == "strong":
         return all(undoable(t) for t in outcomes)
     return any(undoable(t) for t in outcomes)
+
+
+def classify_world(
+    C: CompiledLTS, d: Definition, graph: nx.MultiDiGraph | None
+) -> npt.NDArray[np.bool_]:
+    """Single actions or a model on a compiled world, on arrays where it can.
+
+    The bulk path (:func:`reversibility.bulk.classify_compiled`) answers the
+    discrete and Manhattan metrics; anything else is answered by
+    :func:`answer_pair` pair by pair on ``graph`` (or ``C.to_graph()``).
+
+    Examples
+    --------
+    >>> from lts.examples import door
+    >>> from reversibility.kinds import KINDS
+    >>> classify_world(lts.compile(door()), Definition.build(KINDS["actions"]), None).tolist()
+    [True, False, True]
+    """
+    result = classify_compiled(
+        C,
+        reverses="actions" if d.model is None else d.model,
+        pair=d.pair,
+        hold=d.hold,
+        metric=d.metric,
+        eps=d.eps,
+        eps_prime=d.eps_prime,
+    )
+    if result is not None:
+        return result
+    G = C.to_graph() if graph is None else graph
+    ps, pa, _ = C.pairs()
+    st, ac = C.states, C.actions
+    return np.fromiter(
+        (answer_pair(G, st[s], ac[a], d) for s, a in zip(ps.tolist(), pa.tolist(), strict=True)),
+        dtype=bool,
+        count=len(ps),
+    )
+
+
+#: Single actions and models: the kind of reverse of the paper's §II (:mod:`reversibility.kinds`).
+KIND = Kind(
+    name="actions",
+    holds=STRENGTHS,
+    length="none",
+    no_length="single actions and models take no length bound",
+    classify=classify_world,
+    answer=answer_pair,
+)
+
+
+def __getattr__(name: str) -> Any:
+    # Deprecated aliases, kept for one release.
+    if name == "is_reversible":
+        warnings.warn(
+            "reversibility.pairs.is_reversible moved to reversibility.is_reversible",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        from reversibility.classification import is_reversible
+
+        return is_reversible
+    if name in ("PAIRS", "REVERSES"):
+        warnings.warn(
+            f"reversibility.pairs.{name} moved to reversibility.kinds",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        from reversibility import kinds
+
+        return getattr(kinds, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

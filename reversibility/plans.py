@@ -16,18 +16,15 @@ from dataclasses import dataclass
 from typing import Any
 
 import networkx as nx
-import numpy as np
-import numpy.typing as npt
 
 import lts
-from reversibility.errors import check_option, check_tolerance
+from reversibility._kernels import Game, ball_mask, reachable_world, solve
+from reversibility.definition import GUARANTEES
+from reversibility.errors import check_option
 from reversibility.holding import Metric
-from reversibility.returns import GUARANTEES, _Game, _solve, _verdict
-from reversibility.reversals import _ball_mask, _outcome_groups
+from reversibility.kinds import define
 
 __all__ = ["PlanReport", "PlanStep", "check_plan"]
-
-PAIRS = ("strong", "weak")
 
 
 @dataclass(frozen=True)
@@ -83,7 +80,7 @@ class PlanReport:
         Where the plan starts and where a return must lead (within ``eps``).
     guarantee : str
         The guarantee the returns must have.
-    steps : list of PlanStep
+    steps : tuple of PlanStep
         One entry per action of the plan.
     recoverable_at_start : bool
         Whether home can be reached from ``start`` at all (true when
@@ -108,10 +105,13 @@ class PlanReport:
     start: Any
     home: Any
     guarantee: str
-    steps: list[PlanStep]
+    steps: tuple[PlanStep, ...]
     recoverable_at_start: bool
     first_closing_step: int | None
     first_irreversible_step: int | None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "steps", tuple(self.steps))
 
     @property
     def safe(self) -> bool:
@@ -199,26 +199,31 @@ def check_plan(
     """
     lts.check_world(G)
     check_option("guarantee", guarantee, GUARANTEES)
-    check_option("pair", pair, PAIRS)
-    e = check_tolerance("eps", eps)
-    ep = check_tolerance("eps_prime", eps_prime)
+    # The per-step question is the strategies kind's, through the one dispatch.
+    kind, d = define(
+        reverses="strategies",
+        pair=pair,
+        hold=guarantee,
+        metric=metric,
+        eps=eps,
+        eps_prime=eps_prime,
+    )
     home = start if home is None else home
     for what, x in (("start", start), ("home", home)):
         if x not in G:
             raise lts.LtsError(f"{what} {x!r} is not a state of the world")
     actions = list(plan)
-    C = lts.compile(G)
-    game = _Game(C)
+    # The plan only goes forward from start: the rest of the world is never read.
+    C = reachable_world(G, [start, home])
     st = C.states
-    home_win = _solve(game, _ball_mask(C, C.state_index(home), metric, e), guarantee)[0]
-    undo: dict[int, npt.NDArray[np.bool_]] = {}
+    home_win = solve(Game(C), ball_mask(C, C.state_index(home), d.metric, d.eps), d.hold)[0]
+    undo: dict[tuple[int, int], bool] = {}
 
     def reversible(i: int, j: int) -> bool:
-        win = undo.get(i)
-        if win is None:
-            win = undo[i] = _solve(game, _ball_mask(C, i, metric, e), guarantee)[0]
-        groups = _outcome_groups(C, C.post(i, j).tolist(), metric, ep)
-        return _verdict(groups, win.__getitem__, guarantee, pair)
+        v = undo.get((i, j))
+        if v is None:
+            v = undo[i, j] = kind.answer(C, st[i], C.actions[j], d)
+        return v
 
     at_start = bool(home_win[C.state_index(start)])
     back = at_start
@@ -246,7 +251,7 @@ def check_plan(
         start=start,
         home=home,
         guarantee=guarantee,
-        steps=steps,
+        steps=tuple(steps),
         recoverable_at_start=at_start,
         first_closing_step=closing,
         first_irreversible_step=irreversible,

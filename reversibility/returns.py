@@ -23,11 +23,11 @@ fixpoints
 from __future__ import annotations
 
 import math
-from collections import deque
-from collections.abc import Hashable, Iterable
+from collections.abc import Hashable, Iterable, Mapping
 from dataclasses import dataclass, field
 from functools import reduce
 from operator import and_, or_
+from types import MappingProxyType
 from typing import Any
 
 import networkx as nx
@@ -36,29 +36,30 @@ import numpy.typing as npt
 
 import lts
 from lts.compiled import CompiledLTS
-from reversibility.errors import check_option, check_tolerance
-from reversibility.holding import Metric
-from reversibility.reversals import (
-    _answer,
-    _ball_mask,
-    _compiled,
-    _is_discrete,
-    _outcome_groups,
-    _pair_outcomes,
-    scc_labels,
+from reversibility._kernels import (
+    Game,
+    answer,
+    ball_mask,
+    compiled,
+    coreachable_world,
+    outcome_groups,
+    pair_outcomes,
+    solve,
+    verdict,
 )
+from reversibility.definition import GUARANTEES, Definition, Kind
+from reversibility.errors import check_option
+from reversibility.holding import Metric
+from reversibility.reversals import scc_labels
 
 __all__ = [
     "GUARANTEES",
+    "KIND",
     "Strategy",
     "classify_strategies",
     "is_reversible_by_strategies",
     "return_strategy",
 ]
-
-#: The accepted guarantees of a return strategy, weakest first.
-GUARANTEES = ("weak", "strong", "strong-cyclic")
-PAIRS = ("strong", "weak")
 
 
 @dataclass(frozen=True, repr=False)
@@ -74,14 +75,14 @@ class Strategy:
     winning : frozenset
         The winning region: the states from which the guarantee holds
         (targets included).
-    policy : dict
-        ``state -> action`` for every winning state that is not a target.
+    policy : Mapping
+        A read-only ``state -> action`` for every winning state that is not a target.
         For ``"strong"`` every outcome of the action is winning with a
         smaller rank; for ``"strong-cyclic"`` every outcome is winning and
         some outcome has a smaller rank; for ``"weak"`` some outcome has a
         smaller rank.
-    rank : dict
-        ``state -> int`` on the winning region, ``0`` on the targets. For
+    rank : Mapping
+        A read-only ``state -> int`` on the winning region, ``0`` on the targets. For
         ``"strong"``: the worst-case number of steps to a target under the
         policy, over every resolution of the non-determinism (the least
         such bound). For ``"weak"``: the length of a shortest path to a
@@ -96,15 +97,22 @@ class Strategy:
     >>> s = rv.return_strategy(slippery_ledge(), {"safe"}, guarantee="strong")
     >>> s
     Strategy(guarantee='strong', targets=1, winning=2)
-    >>> sorted(s.winning), s.policy, s.rank["edge"], "fallen" in s
+    >>> sorted(s.winning), dict(s.policy), s.rank["edge"], "fallen" in s
     (['edge', 'safe'], {'edge': 'back'}, 1, False)
     """
 
     guarantee: str
     targets: frozenset[Any]
     winning: frozenset[Any]
-    policy: dict[Any, Any] = field(default_factory=dict)
-    rank: dict[Any, int] = field(default_factory=dict)
+    policy: Mapping[Any, Any] = field(default_factory=dict)
+    rank: Mapping[Any, int] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        # Frozen means frozen: a policy handed in as a dict is copied behind a read-only view.
+        for name in ("policy", "rank"):
+            value = getattr(self, name)
+            if not isinstance(value, MappingProxyType):
+                object.__setattr__(self, name, MappingProxyType(dict(value)))
 
     def __contains__(self, x: object) -> bool:
         return x in self.winning
@@ -116,98 +124,7 @@ class Strategy:
         )
 
 
-# --------------------------------------------------------------------------- fixpoints
-
-
-class _Game:
-    """The pairs of a compiled world arranged for the backward fixpoints."""
-
-    def __init__(self, C: CompiledLTS) -> None:
-        ps, pa, ptr = C.pairs()
-        self.C = C
-        self.ps = ps
-        self.pa = pa
-        self.ptr = ptr
-        self.n_out = np.diff(ptr)
-        n_pairs = len(ps)
-        pair_of_edge = np.repeat(np.arange(n_pairs, dtype=np.int64), self.n_out)
-        self.pair_of_edge = pair_of_edge
-        order = np.argsort(C.dst, kind="stable")
-        self.in_pairs = pair_of_edge[order].tolist()
-        self.in_ptr = C.in_ptr.tolist()
-        self.ps_list = ps.tolist()
-
-    def all_outcomes_in(self, mask: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
-        """Per pair: is every outcome in ``mask``?"""
-        if len(self.ps) == 0:
-            return np.zeros(0, dtype=bool)
-        return np.logical_and.reduceat(mask[self.C.dst], self.ptr[:-1])
-
-
-def _backward(
-    game: _Game,
-    target: npt.NDArray[np.bool_],
-    *,
-    usable: npt.NDArray[np.bool_] | None,
-    counting: bool,
-) -> tuple[npt.NDArray[np.bool_], list[int], list[int]]:
-    """Backward breadth-first fixpoint from ``target``.
-
-    ``counting=False``: a pair qualifies when one outcome is in (weak); with
-    ``usable``, only usable pairs count (the inner loop of strong-cyclic).
-    ``counting=True``: when every outcome is in (the strong attractor).
-    States are settled in non-decreasing rank, so ranks are least.
-    """
-    n = game.C.n_states
-    win = target.copy()
-    rank = [-1] * n
-    choice = [-1] * n
-    queue: deque[int] = deque()
-    for y in np.flatnonzero(target).tolist():
-        rank[y] = 0
-        queue.append(y)
-    in_ptr, in_pairs, ps = game.in_ptr, game.in_pairs, game.ps_list
-    count = game.n_out.tolist() if counting else None
-    ok = usable.tolist() if usable is not None else None
-    while queue:
-        y = queue.popleft()
-        r = rank[y] + 1
-        for p in in_pairs[in_ptr[y] : in_ptr[y + 1]]:
-            if count is not None:
-                count[p] -= 1
-                if count[p]:
-                    continue
-            elif ok is not None and not ok[p]:
-                continue
-            x = ps[p]
-            if not win[x]:
-                win[x] = True
-                rank[x] = r
-                choice[x] = p
-                queue.append(x)
-    return win, rank, choice
-
-
-def _solve(
-    game: _Game, target: npt.NDArray[np.bool_], guarantee: str
-) -> tuple[npt.NDArray[np.bool_], list[int], list[int]]:
-    """Winning region, rank and chosen pair (or ``-1``) per state index."""
-    if guarantee == "weak":
-        return _backward(game, target, usable=None, counting=False)
-    if guarantee == "strong":
-        return _backward(game, target, usable=None, counting=True)
-    # strong-cyclic: νW. μS. — start from W = EF (the first inner fixpoint
-    # with W = all states) and shrink until stable.
-    win, rank, choice = _backward(game, target, usable=None, counting=False)
-    while True:
-        usable = game.all_outcomes_in(win)
-        new, rank, choice = _backward(game, target, usable=usable, counting=False)
-        if np.array_equal(new, win):
-            return win, rank, choice
-        win = new
-
-
-def _check_targets(G: nx.MultiDiGraph, targets: Any) -> frozenset[Any]:
+def _check_targets(G: Any, targets: Any) -> frozenset[Any]:
     if not isinstance(targets, set | frozenset) and _is_state(G, targets):
         raise lts.LtsError(
             f"targets={targets!r} is a state; targets must be a collection of states "
@@ -218,12 +135,18 @@ def _check_targets(G: nx.MultiDiGraph, targets: Any) -> frozenset[Any]:
     except TypeError as err:
         raise lts.LtsError(f"targets={targets!r} must be an iterable of states") from err
     for x in found:
-        if x not in G:
+        if not _is_state(G, x):
             raise lts.LtsError(f"target {x!r} is not a state of the world")
     return found
 
 
-def _is_state(G: nx.MultiDiGraph, x: Any) -> bool:
+def _is_state(G: Any, x: Any) -> bool:
+    if isinstance(G, CompiledLTS):
+        try:
+            G.state_index(x)
+        except (lts.LtsError, TypeError):
+            return False
+        return True
     try:
         return x in G
     except TypeError:
@@ -231,14 +154,15 @@ def _is_state(G: nx.MultiDiGraph, x: Any) -> bool:
 
 
 def return_strategy(
-    G: nx.MultiDiGraph, targets: Iterable[Hashable], *, guarantee: str = "strong"
+    G: nx.MultiDiGraph | CompiledLTS, targets: Iterable[Hashable], *, guarantee: str = "strong"
 ) -> Strategy:
     """A closed-loop strategy returning to ``targets``, with its winning region.
 
     Parameters
     ----------
-    G : networkx.MultiDiGraph
-        The world.
+    G : networkx.MultiDiGraph or lts.CompiledLTS
+        The world. A graph is read only where it can reach ``targets``; a
+        compiled world is solved on its arrays, without networkx.
     targets : collection of states
         Where to return (pass ``{s}`` for one state ``s``; a ball
         ``B(s, ε)`` is the set ``{x | d(x, s) ≤ ε}``).
@@ -266,7 +190,9 @@ def return_strategy(
     search; for ``"strong"`` with a counter of unsettled outcomes per pair,
     the classical attractor). ``"strong-cyclic"``: ``O(k · (n + m))`` where
     ``k ≤ n`` is the number of outer iterations of the greatest fixpoint
-    (small in practice). The policy is memoryless and deterministic.
+    (small in practice), for the ``n`` states and ``m`` transitions that
+    can reach a target (the rest of a graph is never read). The policy is
+    memoryless and deterministic.
 
     References
     ----------
@@ -299,23 +225,25 @@ def return_strategy(
     ...  for g in ("weak", "strong", "strong-cyclic")]
     [[0, 1, 2], [2], [2]]
     """
-    lts.check_world(G)
+    if not isinstance(G, CompiledLTS):
+        lts.check_world(G)
     check_option("guarantee", guarantee, GUARANTEES)
     goal = _check_targets(G, targets)
-    C = lts.compile(G)
+    # Only states that reach a target can win: the rest is never compiled.
+    C = G if isinstance(G, CompiledLTS) else coreachable_world(G, goal)
     mask = np.zeros(C.n_states, dtype=bool)
     for x in goal:
         mask[C.state_index(x)] = True
-    game = _Game(C)
-    win, rank, choice = _solve(game, mask, guarantee)
+    game = Game(C)
+    win, rank, choice = solve(game, mask, guarantee)
     st, ac, pa = C.states, C.actions, game.pa.tolist()
     winners = np.flatnonzero(win).tolist()
     return Strategy(
         guarantee=guarantee,
         targets=goal,
         winning=frozenset(st[i] for i in winners),
-        policy={st[i]: ac[pa[choice[i]]] for i in winners if choice[i] >= 0},
-        rank={st[i]: rank[i] for i in winners},
+        policy=MappingProxyType({st[i]: ac[pa[choice[i]]] for i in winners if choice[i] >= 0}),
+        rank=MappingProxyType({st[i]: rank[i] for i in winners}),
     )
 
 
@@ -363,20 +291,6 @@ def _sweep(Y: list[int], kept: list[tuple[int, list[int]]], safe: list[int] | No
                 changed = True
         order.reverse()  # alternate the sweep direction: both ways propagate fast
     return Y
-
-
-def _check_pair_hold(pair: str, hold: str, eps: float, eps_prime: float) -> tuple[float, float]:
-    check_option("pair", pair, PAIRS)
-    check_option("hold", hold, GUARANTEES)
-    return check_tolerance("eps", eps), check_tolerance("eps_prime", eps_prime)
-
-
-def _verdict(groups: list[list[int]], wins: Any, hold: str, pair: str) -> bool:
-    if hold == "weak":
-        verdicts = (any(wins(x) for x in g) for g in groups)
-    else:
-        verdicts = (all(wins(x) for x in g) for g in groups)
-    return all(verdicts) if pair == "strong" else any(verdicts)
 
 
 def classify_strategies(
@@ -447,11 +361,29 @@ def classify_strategies(
     >>> classify_strategies(lts.compile(G)).tolist()
     [False, False, True]
     """
-    e, ep = _check_pair_hold(pair, hold, eps, eps_prime)
-    C = _compiled(G)
-    if _is_discrete(metric) and not math.isinf(e):
-        return _answer(G, C, _classify_by_components(C, pair=pair, hold=hold, eps_prime=ep))
-    game = _Game(C)
+    d = Definition.build(KIND, pair=pair, hold=hold, metric=metric, eps=eps, eps_prime=eps_prime)
+    C = compiled(G)
+    return answer(G, C, classify_world(C, d, None))
+
+
+def classify_world(
+    C: CompiledLTS, d: Definition, graph: nx.MultiDiGraph | None
+) -> npt.NDArray[np.bool_]:
+    """The strategies kind on a compiled world: a bool array aligned with ``C.pairs()``.
+
+    Works on the arrays alone (``graph`` is not needed).
+
+    Examples
+    --------
+    >>> from lts.examples import slippery_ledge
+    >>> d = Definition.build(KIND, hold="weak")
+    >>> classify_world(lts.compile(slippery_ledge()), d, None).tolist()
+    [False, True, True]
+    """
+    if d.discrete and not math.isinf(d.eps):
+        values = _classify_by_components(C, pair=d.pair, hold=d.hold, eps_prime=d.eps_prime)
+        return np.asarray(values, dtype=bool)
+    game = Game(C)
     ps, _, ptr = C.pairs()
     dst = C.dst.tolist()
     solved: dict[int, npt.NDArray[np.bool_]] = {}
@@ -459,10 +391,10 @@ def classify_strategies(
     for k, s in enumerate(ps.tolist()):
         win = solved.get(s)
         if win is None:
-            win = solved[s] = _solve(game, _ball_mask(C, s, metric, e), hold)[0]
-        groups = _outcome_groups(C, dst[ptr[k] : ptr[k + 1]], metric, ep)
-        values.append(_verdict(groups, win.__getitem__, hold, pair))
-    return _answer(G, C, values)
+            win = solved[s] = solve(game, ball_mask(C, s, d.metric, d.eps), d.hold)[0]
+        groups = outcome_groups(C, dst[ptr[k] : ptr[k + 1]], d.metric, d.eps_prime)
+        values.append(verdict(groups, win.__getitem__, d.hold, d.pair))
+    return np.asarray(values, dtype=bool)
 
 
 def _classify_by_components(
@@ -527,7 +459,7 @@ def _classify_by_components(
                 for x in outs
             ]
         result = dict(zip(outs, won, strict=True))
-        values.append(_verdict(groups, result.__getitem__, hold, pair))
+        values.append(verdict(groups, result.__getitem__, hold, pair))
     return values
 
 
@@ -565,10 +497,33 @@ def is_reversible_by_strategies(
     >>> [is_reversible_by_strategies(G, "safe", "step", pair=p) for p in ("strong", "weak")]
     [False, True]
     """
-    e, ep = _check_pair_hold(pair, hold, eps, eps_prime)
-    C, i, outs = _pair_outcomes(G, s, a)
+    d = Definition.build(KIND, pair=pair, hold=hold, metric=metric, eps=eps, eps_prime=eps_prime)
+    return answer_pair(G, s, a, d)
+
+
+def answer_pair(G: Any, s: Any, a: Any, d: Definition) -> bool:
+    """The strategies kind on one pair, over the part of ``G`` reachable from ``s``.
+
+    Examples
+    --------
+    >>> from lts.examples import slippery_ledge
+    >>> answer_pair(slippery_ledge(), "safe", "step", Definition.build(KIND, pair="weak"))
+    True
+    """
+    C, i, outs = pair_outcomes(G, s, a)
     if not outs:
         return False
-    win = _solve(_Game(C), _ball_mask(C, i, metric, e), hold)[0]
-    groups = _outcome_groups(C, outs, metric, ep)
-    return _verdict(groups, win.__getitem__, hold, pair)
+    win = solve(Game(C), ball_mask(C, i, d.metric, d.eps), d.hold)[0]
+    groups = outcome_groups(C, outs, d.metric, d.eps_prime)
+    return verdict(groups, win.__getitem__, d.hold, d.pair)
+
+
+#: The strategies kind of reverse (:mod:`reversibility.kinds`).
+KIND = Kind(
+    name="strategies",
+    holds=GUARANTEES,
+    length="none",
+    no_length="return strategies take no length bound",
+    classify=classify_world,
+    answer=answer_pair,
+)

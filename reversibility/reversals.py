@@ -21,8 +21,7 @@ no undoing.
 from __future__ import annotations
 
 import math
-from collections import deque
-from collections.abc import Hashable, Iterable
+from collections.abc import Hashable
 from dataclasses import dataclass
 from typing import Any
 
@@ -34,13 +33,32 @@ from scipy.sparse.csgraph import connected_components
 
 import lts
 from lts.compiled import CompiledLTS
-from lts.errors import ReversibilityError
-from lts.metrics import Discrete
-from reversibility.errors import OptionError, check_option, check_tolerance
+from reversibility._kernels import (
+    Succ,
+    answer,
+    ball_mask,
+    compiled,
+    outcome_groups,
+    pair_outcomes,
+    reach_mask,
+    reachable_world,
+    state_index,
+)
+from reversibility.definition import (
+    DEFAULT_BUDGET,
+    PAIRS,
+    STRENGTHS,
+    Definition,
+    Kind,
+    check_budget,
+    check_length,
+)
+from reversibility.errors import SearchBudgetExceeded, check_option, check_tolerance
 from reversibility.holding import Metric
 
 __all__ = [
     "DEFAULT_BUDGET",
+    "KIND",
     "ConformantResult",
     "SearchBudgetExceeded",
     "classify_sequences",
@@ -50,40 +68,6 @@ __all__ = [
     "sequence_reversible_mask",
     "shortest_reversal",
 ]
-
-#: Default number of belief states (sets of states) a conformant search may store.
-DEFAULT_BUDGET = 100_000
-
-PAIRS = ("strong", "weak")
-HOLDS = ("strong", "weak")
-
-
-class SearchBudgetExceeded(ReversibilityError):
-    """A bounded search stored its budget of belief states before it could decide.
-
-    Raised by :func:`classify_sequences` (which must answer ``True`` or
-    ``False`` and cannot when the budget runs out); :func:`conformant_reversal`
-    reports the same situation as ``status="exhausted"`` instead.
-
-    Attributes
-    ----------
-    result : ConformantResult
-        The search that ran out.
-
-    Examples
-    --------
-    >>> import reversibility as rv
-    >>> from lts.examples import pushing_corridor
-    >>> try:
-    ...     rv.classify_sequences(pushing_corridor(), hold="strong", max_length=12, budget=2)
-    ... except rv.SearchBudgetExceeded as err:
-    ...     print(err.result.status, err.result.explored)
-    exhausted 2
-    """
-
-    def __init__(self, message: str, result: ConformantResult) -> None:
-        super().__init__(message)
-        self.result = result
 
 
 @dataclass(frozen=True)
@@ -132,34 +116,7 @@ class ConformantResult:
         return self.found
 
 
-# --------------------------------------------------------------------------- helpers
-
-
-def _compiled(G: Any) -> CompiledLTS:
-    """``G`` as a :class:`~lts.CompiledLTS` (compiling a networkx world)."""
-    if isinstance(G, CompiledLTS):
-        return G
-    return lts.compile(lts.check_world(G))
-
-
-def _is_discrete(metric: Metric | None) -> bool:
-    return metric is None or isinstance(metric, Discrete)
-
-
-def _check_length(name: str, value: Any, *, required: bool) -> int | None:
-    if value is None:
-        if required:
-            raise OptionError(f"{name} is required here (a bound on the search), got None")
-        return None
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 0:
-        raise OptionError(f"{name}={value!r} must be a non-negative integer")
-    return int(value)
-
-
-def _check_budget(budget: Any) -> int:
-    if isinstance(budget, bool) or not isinstance(budget, int | np.integer) or budget < 1:
-        raise OptionError(f"budget={budget!r} must be a positive integer")
-    return int(budget)
+# --------------------------------------------------------------------------- components
 
 
 def scc_labels(G: Any) -> npt.NDArray[np.int32]:
@@ -185,97 +142,13 @@ def scc_labels(G: Any) -> npt.NDArray[np.int32]:
     >>> bool(labels[0] == labels[1]), bool(labels[1] == labels[2])
     (True, False)
     """
-    C = _compiled(G)
+    C = compiled(G)
     n = C.n_states
     if n == 0:
         return np.zeros(0, dtype=np.int32)
     M = csr_matrix((np.ones(C.n_transitions, dtype=np.int8), (C.src, C.dst)), shape=(n, n))
     _, labels = connected_components(M, directed=True, connection="strong")
     return labels.astype(np.int32, copy=False)
-
-
-def _ball_mask(C: CompiledLTS, s: int, metric: Metric | None, eps: float) -> npt.NDArray[np.bool_]:
-    """``B(states[s], eps)`` as a boolean mask over the state indices."""
-    n = C.n_states
-    if math.isinf(eps):
-        return np.ones(n, dtype=bool)
-    mask = np.zeros(n, dtype=bool)
-    if _is_discrete(metric):
-        mask[s] = True
-        return mask
-    assert metric is not None
-    centre = C.states[s]
-    batch = getattr(metric, "batch", None)
-    if batch is not None:
-        try:
-            dist = np.asarray(batch(C.states, [centre] * n), dtype=float)
-            return dist <= eps
-        except (ReversibilityError, TypeError, ValueError):
-            pass  # states not in array form: fall back to the scalar metric
-    for i, x in enumerate(C.states):
-        mask[i] = metric(x, centre) <= eps
-    return mask
-
-
-def _reach_mask(C: CompiledLTS, goal: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
-    """States that reach ``goal`` (length zero included): backward BFS."""
-    seen = goal.copy()
-    queue = deque(np.flatnonzero(goal).tolist())
-    in_ptr, in_src = C.in_ptr, C.in_src
-    while queue:
-        y = queue.popleft()
-        for u in in_src[in_ptr[y] : in_ptr[y + 1]].tolist():
-            if not seen[u]:
-                seen[u] = True
-                queue.append(u)
-    return seen
-
-
-class _Succ:
-    """Lazy per-state successor tables ``{action index: target indices}``."""
-
-    def __init__(self, C: CompiledLTS) -> None:
-        self.C = C
-        self._cache: dict[int, dict[int, tuple[int, ...]]] = {}
-
-    def __call__(self, x: int) -> dict[int, tuple[int, ...]]:
-        table = self._cache.get(x)
-        if table is None:
-            C = self.C
-            lo, hi = int(C.out_ptr[x]), int(C.out_ptr[x + 1])
-            table = {}
-            for a, t in zip(C.act[lo:hi].tolist(), C.dst[lo:hi].tolist(), strict=True):
-                table.setdefault(a, ())
-                table[a] = (*table[a], t)
-            self._cache[x] = table
-        return table
-
-
-def _pair_outcomes(G: nx.MultiDiGraph, s: Any, a: Any) -> tuple[CompiledLTS, int, list[int]]:
-    """The compiled world, the index of ``s`` and the outcome indices of ``(s, a)``.
-
-    Labels are opaque here: in a path world (:func:`lts.path_closure`) an
-    :class:`lts.Path` label is one action, as it is for the bulk code.
-    """
-    lts.check_world(G)
-    try:
-        hash(a)
-    except TypeError as err:
-        raise lts.LtsError(f"action {a!r} is not hashable; states and actions must be") from err
-    C = lts.compile(G)
-    i = _state_index(C, s, "state")
-    try:
-        j = C.action_index(a)
-    except lts.LtsError:
-        return C, i, []  # not an action of the world: enabled nowhere
-    return C, i, C.post(i, j).tolist()
-
-
-def _state_index(C: CompiledLTS, s: Any, what: str) -> int:
-    try:
-        return C.state_index(s)
-    except lts.LtsError:
-        raise lts.LtsError(f"{what} {s!r} is not a state of the world") from None
 
 
 # --------------------------------------------------------------------------- reversals
@@ -339,7 +212,7 @@ def shortest_reversal(
     """
     lts.check_world(G)
     e = check_tolerance("eps", eps)
-    bound = _check_length("max_length", max_length, required=False)
+    bound = check_length("max_length", max_length, required=False)
     for what, x in (("source", source), ("target", target)):
         if x not in G:
             raise lts.LtsError(f"{what} {x!r} is not a state of the world")
@@ -379,14 +252,14 @@ def _belief_search(
     *,
     max_length: int,
     budget: int,
-    succ: _Succ | None = None,
+    succ: Succ | None = None,
 ) -> ConformantResult:
     """Breadth-first search over beliefs for a sequence taking all of ``start`` into ``goal``.
 
     ``goal(i) -> bool`` tests one state index. An action may be used only if
     it is enabled at every state of the belief: no execution blocks.
     """
-    succ = _Succ(C) if succ is None else succ
+    succ = Succ(C) if succ is None else succ
     memo: dict[int, bool] = {}
 
     def inside(i: int) -> bool:
@@ -516,18 +389,23 @@ def conformant_reversal(
     """
     lts.check_world(G)
     e = check_tolerance("eps", eps)
-    bound = _check_length("max_length", max_length, required=True)
+    bound = check_length("max_length", max_length, required=True)
     assert bound is not None
-    cap = _check_budget(budget)
-    C = lts.compile(G)
+    cap = check_budget(budget)
     if isinstance(source, set | frozenset) and source not in G:
         if not source:
             raise lts.LtsError("the source belief is empty; expected at least one state")
-        start = frozenset(_state_index(C, x, "source") for x in source)
+        sources = list(source)
     else:
-        start = frozenset([_state_index(C, source, "source")])
-    if target not in G:
+        sources = [source]
+    for x in sources:
+        if not _is_state(G, x):
+            raise lts.LtsError(f"source {x!r} is not a state of the world")
+    if not _is_state(G, target):
         raise lts.LtsError(f"target {target!r} is not a state of the world")
+    # Every execution stays among the states reachable from the sources.
+    C = reachable_world(G, sources)
+    start = frozenset(state_index(C, x, "source") for x in sources)
     d = lts.metrics.discrete if metric is None else metric
     states = C.states
     return _belief_search(
@@ -540,19 +418,6 @@ def conformant_reversal(
 
 
 # --------------------------------------------------------------------------- classification
-
-
-def _outcome_groups(
-    C: CompiledLTS, outs: list[int], metric: Metric | None, eps_prime: float
-) -> list[list[int]]:
-    """For each outcome ``t``, the outcomes ``x`` with ``d(x, t) ≤ ε'``."""
-    if _is_discrete(metric) and not math.isinf(eps_prime):
-        return [[t] for t in outs]
-    if math.isinf(eps_prime):
-        return [outs] * len(outs)
-    assert metric is not None
-    st = C.states
-    return [[x for x in outs if metric(st[x], st[t]) <= eps_prime] for t in outs]
 
 
 def sequence_reversible_mask(
@@ -597,7 +462,7 @@ def sequence_reversible_mask(
     """
     check_option("pair", pair, PAIRS)
     ep = check_tolerance("eps_prime", eps_prime)
-    _, _, ptr = C.pairs()
+    ptr = C.pairs().ptr
     if C.n_transitions == 0:
         return np.zeros(0, dtype=bool)
     labels = scc_labels(C)
@@ -608,20 +473,6 @@ def sequence_reversible_mask(
     return np.logical_or.reduceat(ok, starts)
 
 
-def _answer(G: Any, C: CompiledLTS, values: Any) -> Any:
-    """A bool array for a compiled world, else ``{(s, a): bool}`` (as ``classify``)."""
-    if isinstance(G, CompiledLTS):
-        return np.asarray(values, dtype=bool).reshape(-1)
-    return _pair_dict(C, np.asarray(values, dtype=bool).tolist())
-
-
-def _pair_dict(C: CompiledLTS, values: Iterable[bool]) -> dict[tuple[Any, Any], bool]:
-    ps, pa, _ = C.pairs()
-    st, ac = C.states, C.actions
-    keys = zip(map(st.__getitem__, ps.tolist()), map(ac.__getitem__, pa.tolist()), strict=True)
-    return dict(zip(keys, values, strict=True))
-
-
 def _undoable_strong(
     C: CompiledLTS,
     s: int,
@@ -629,7 +480,7 @@ def _undoable_strong(
     ball: npt.NDArray[np.bool_],
     max_length: int,
     budget: int,
-    succ: _Succ,
+    succ: Succ,
 ) -> bool:
     result = _belief_search(
         C, frozenset(group), ball.__getitem__, max_length=max_length, budget=budget, succ=succ
@@ -643,27 +494,6 @@ def _undoable_strong(
             result,
         )
     return result.found
-
-
-def _check_common(
-    pair: str, hold: str, eps: float, eps_prime: float, max_length: Any, budget: Any
-) -> tuple[float, float, int | None, int]:
-    check_option("pair", pair, PAIRS)
-    check_option("hold", hold, HOLDS)
-    e = check_tolerance("eps", eps)
-    ep = check_tolerance("eps_prime", eps_prime)
-    bound = _check_length("max_length", max_length, required=False)
-    if hold == "strong" and bound is None:
-        raise OptionError(
-            "max_length is required for reverses='sequences' with hold='strong' "
-            "(it bounds the conformant search), got None"
-        )
-    if hold == "weak" and bound is not None:
-        raise OptionError(
-            f"max_length={bound!r} only applies to hold='strong'; with hold='weak' a "
-            "sequence return is plain reachability, which needs no bound"
-        )
-    return e, ep, bound, _check_budget(budget)
 
 
 def classify_sequences(
@@ -744,30 +574,38 @@ def classify_sequences(
     >>> classify_sequences(lts.compile(slippery_ledge())).tolist()
     [False, True, True]
     """
-    e, ep, bound, cap = _check_common(pair, hold, eps, eps_prime, max_length, budget)
-    C = _compiled(G)
-    if hold == "weak" and _is_discrete(metric) and not math.isinf(e):
-        return _answer(G, C, sequence_reversible_mask(C, pair=pair, eps_prime=ep))
-    values = _classify_general(
-        C, pair=pair, hold=hold, metric=metric, eps=e, eps_prime=ep, max_length=bound, budget=cap
+    d = Definition.build(
+        KIND,
+        pair=pair,
+        hold=hold,
+        metric=metric,
+        eps=eps,
+        eps_prime=eps_prime,
+        max_length=max_length,
+        budget=budget,
     )
-    return _answer(G, C, values)
+    C = compiled(G)
+    return answer(G, C, classify_world(C, d, None))
 
 
-def _classify_general(
-    C: CompiledLTS,
-    *,
-    pair: str,
-    hold: str,
-    metric: Metric | None,
-    eps: float,
-    eps_prime: float,
-    max_length: int | None,
-    budget: int,
-) -> list[bool]:
+def classify_world(C: CompiledLTS, d: Definition, graph: nx.MultiDiGraph | None) -> Any:
+    """The sequences kind on a compiled world: a bool array aligned with ``C.pairs()``.
+
+    ``d`` is a validated :class:`~reversibility.definition.Definition`;
+    ``graph`` is not needed.
+
+    Examples
+    --------
+    >>> from lts.examples import slippery_ledge
+    >>> d = Definition.build(KIND, hold="weak")
+    >>> classify_world(lts.compile(slippery_ledge()), d, None).tolist()
+    [False, True, True]
+    """
+    if d.hold == "weak" and d.discrete and not math.isinf(d.eps):
+        return sequence_reversible_mask(C, pair=d.pair, eps_prime=d.eps_prime)
     ps, _, ptr = C.pairs()
     dst = C.dst.tolist()
-    succ = _Succ(C)
+    succ = Succ(C)
     balls: dict[int, npt.NDArray[np.bool_]] = {}
     reach: dict[int, npt.NDArray[np.bool_]] = {}
     values: list[bool] = []
@@ -775,18 +613,44 @@ def _classify_general(
         outs = dst[ptr[k] : ptr[k + 1]]
         ball = balls.get(s)
         if ball is None:
-            ball = balls[s] = _ball_mask(C, s, metric, eps)
-        groups = _outcome_groups(C, outs, metric, eps_prime)
-        if hold == "weak":
+            ball = balls[s] = ball_mask(C, s, d.metric, d.eps)
+        groups = outcome_groups(C, outs, d.metric, d.eps_prime)
+        if d.hold == "weak":
             r = reach.get(s)
             if r is None:
-                r = reach[s] = _reach_mask(C, ball)
+                r = reach[s] = reach_mask(C, ball)
             verdicts = (any(r[x] for x in g) for g in groups)
         else:
-            assert max_length is not None
-            verdicts = (_undoable_strong(C, s, g, ball, max_length, budget, succ) for g in groups)
-        values.append(all(verdicts) if pair == "strong" else any(verdicts))
-    return values
+            assert d.max_length is not None
+            verdicts = (
+                _undoable_strong(C, s, g, ball, d.max_length, d.budget, succ) for g in groups
+            )
+        values.append(all(verdicts) if d.pair == "strong" else any(verdicts))
+    return np.asarray(values, dtype=bool)
+
+
+def answer_pair(G: Any, s: Any, a: Any, d: Definition) -> bool:
+    """The sequences kind on one pair, over the part of ``G`` reachable from ``s``.
+
+    Examples
+    --------
+    >>> from lts.examples import pushing_corridor
+    >>> answer_pair(pushing_corridor(), (0, 0, 1), "forward", Definition.build(KIND, hold="weak"))
+    True
+    """
+    C, i, outs = pair_outcomes(G, s, a)
+    if not outs:
+        return False
+    ball = ball_mask(C, i, d.metric, d.eps)
+    groups = outcome_groups(C, outs, d.metric, d.eps_prime)
+    if d.hold == "weak":
+        r = reach_mask(C, ball)
+        verdicts = (any(r[x] for x in g) for g in groups)
+    else:
+        assert d.max_length is not None
+        succ = Succ(C)
+        verdicts = (_undoable_strong(C, i, g, ball, d.max_length, d.budget, succ) for g in groups)
+    return all(verdicts) if d.pair == "strong" else any(verdicts)
 
 
 def is_reversible_by_sequences(
@@ -829,17 +693,32 @@ def is_reversible_by_sequences(
     >>> is_reversible_by_sequences(G, (0, 0, 1), "forward", hold="strong", max_length=8)
     False
     """
-    e, ep, bound, cap = _check_common(pair, hold, eps, eps_prime, max_length, budget)
-    C, i, outs = _pair_outcomes(G, s, a)
-    if not outs:
+    d = Definition.build(
+        KIND,
+        pair=pair,
+        hold=hold,
+        metric=metric,
+        eps=eps,
+        eps_prime=eps_prime,
+        max_length=max_length,
+        budget=budget,
+    )
+    return answer_pair(G, s, a, d)
+
+
+def _is_state(G: nx.MultiDiGraph, x: Any) -> bool:
+    try:
+        return x in G
+    except TypeError:
         return False
-    ball = _ball_mask(C, i, metric, e)
-    groups = _outcome_groups(C, outs, metric, ep)
-    if hold == "weak":
-        r = _reach_mask(C, ball)
-        verdicts = (any(r[x] for x in g) for g in groups)
-    else:
-        assert bound is not None
-        succ = _Succ(C)
-        verdicts = (_undoable_strong(C, i, g, ball, bound, cap, succ) for g in groups)
-    return all(verdicts) if pair == "strong" else any(verdicts)
+
+
+#: The sequences kind of reverse (:mod:`reversibility.kinds`).
+KIND = Kind(
+    name="sequences",
+    holds=STRENGTHS,
+    length="strong",
+    no_length="",
+    classify=classify_world,
+    answer=answer_pair,
+)

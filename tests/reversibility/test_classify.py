@@ -16,8 +16,8 @@ from lts.examples import door, slippery_ledge, wheel_line
 from lts.metrics import manhattan, weighted_manhattan
 from lts.strategies import vector_worlds, worlds
 from reversibility import ReversibilityModel, Shift
-from reversibility.bulk import _fast_undoable, _general_undoable, _Layout, classify_compiled
-from reversibility.classify import enabled_pairs
+from reversibility.bulk import Layout, classify_compiled, fast_undoable, general_undoable
+from reversibility.classification import enabled_pairs
 
 DEFINITIONS = list(itertools.product(["strong", "weak"], ["strong", "weak"]))  # (pair, hold)
 TOLERANCES = st.sampled_from([0.0, 1.0, 2.0, math.inf])
@@ -139,11 +139,11 @@ class TestBulkEqualsReference:
         C = lts.compile(G)
         if not C.n_transitions:
             return
-        L = _Layout(C)
+        L = Layout(C)
         D = rv.bulk._distances(C, None)
         for eps, hold in itertools.product([0.0, math.inf], ["strong", "weak"]):
-            fast = _fast_undoable(L, pooled=eps_prime == math.inf, exact=eps < math.inf, hold=hold)
-            general = _general_undoable(
+            fast = fast_undoable(L, pooled=eps_prime == math.inf, exact=eps < math.inf, hold=hold)
+            general = general_undoable(
                 L, D, hold=hold, eps=eps, eps_prime=eps_prime, candidates=None
             )
             assert fast.tolist() == general.tolist()

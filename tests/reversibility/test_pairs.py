@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 import math
 
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -200,16 +201,33 @@ class TestOptions:
         with pytest.raises(rv.OptionError, match=r"eps_prime=-0\.5"):
             rv.classify(door(), eps_prime=-0.5)
 
-    def test_an_accepted_kind_without_a_handler_is_not_taken_for_actions(self, monkeypatch):
-        # Further kinds of reverses are added to REVERSES and dispatched before
-        # the single-action code; one that is accepted but not dispatched must
-        # fail loudly instead of being answered as "actions".
-        import reversibility.pairs as pairs
+    def test_a_registered_kind_is_dispatched_and_not_taken_for_actions(self, monkeypatch):
+        # A new kind of reverses is one Kind in the registry; classify and
+        # is_reversible must send its questions there, never to the
+        # single-action code, and candidate_reverses has no candidates for it.
+        from reversibility import kinds
+        from reversibility.definition import Kind
 
-        monkeypatch.setattr(pairs, "REVERSES", (*pairs.REVERSES, "novel"))
-        with pytest.raises(rv.OptionError, match="reverses='novel' is accepted but has no handler"):
-            rv.classify(door(), reverses="novel")
-        with pytest.raises(rv.OptionError, match="reverses='novel' is accepted but has no handler"):
-            is_reversible(door(), "closed", "open", reverses="novel")
+        seen = []
+
+        def classify_world(C, d, graph):
+            seen.append(("classify", d.kind, d.pair))
+            return np.zeros(len(C.pairs().src), dtype=bool)
+
+        def answer(G, s, a, d):
+            seen.append(("answer", d.kind, s, a))
+            return True
+
+        novel = Kind(
+            "novel", ("strong", "weak"), "none", "novel returns take none", classify_world, answer
+        )
+        monkeypatch.setitem(kinds.KINDS, "novel", novel)
+        assert rv.classify(door(), reverses="novel") == dict.fromkeys(rv.classify(door()), False)
+        assert is_reversible(door(), "closed", "open", reverses="novel", pair="weak")
+        assert seen == [("classify", "novel", "strong"), ("answer", "novel", "closed", "open")]
+        with pytest.raises(rv.OptionError, match="novel returns take none"):
+            rv.classify(door(), reverses="novel", max_length=2)
+        with pytest.raises(rv.OptionError, match="'strategies', 'novel' or a reversibility model"):
+            rv.classify(door(), reverses="x")
         with pytest.raises(rv.OptionError, match="no finite set of candidates"):
             candidate_reverses(door(), "closed", "open", "open", reverses="novel")

@@ -1,11 +1,11 @@
-"""Classification of every enabled state-action pair of a world (SPEC §2.4).
+"""Classification and per-pair reversibility, through the one dispatch (SPEC §2.4).
 
-:func:`classify` answers :func:`~reversibility.is_reversible` for every
-enabled pair at once. It runs on arrays (:mod:`reversibility.bulk`) for the
-discrete metric and for tuple states under the Manhattan metrics, with
-single actions or a model as reverses; otherwise, and as the reference the
-tests compare against, :func:`classify_reference` asks
-:func:`~reversibility.is_reversible` pair by pair.
+:func:`is_reversible` answers one pair, :func:`classify` every enabled pair
+at once, for every kind of reverse: the options become one
+:class:`~reversibility.definition.Definition` (:func:`reversibility.kinds.define`),
+and the kind of reverse answers it (:data:`reversibility.kinds.KINDS`).
+:func:`classify_reference` asks :func:`is_reversible` pair by pair: the
+readable reference the tests compare the bulk paths against.
 """
 
 from __future__ import annotations
@@ -18,18 +18,11 @@ import numpy.typing as npt
 
 import lts
 from lts.compiled import CompiledLTS
-from reversibility.bulk import classify_compiled
+from reversibility._kernels import pair_dict
 from reversibility.holding import Metric
-from reversibility.pairs import (
-    _check_action_options,
-    _check_no_length,
-    _check_reverses,
-    is_reversible,
-)
-from reversibility.returns import classify_strategies
-from reversibility.reversals import classify_sequences
+from reversibility.kinds import define
 
-__all__ = ["classify", "classify_reference", "enabled_pairs"]
+__all__ = ["classify", "classify_reference", "enabled_pairs", "is_reversible"]
 
 
 def enabled_pairs(G: nx.MultiDiGraph) -> list[tuple[Any, Any]]:
@@ -65,12 +58,18 @@ def classify_reference(
     metric: Metric | None = None,
     eps: float = 0.0,
     eps_prime: float = 0.0,
+    max_length: int | None = None,
 ) -> dict[tuple[Any, Any], bool]:
     """The per-pair reference: :func:`~reversibility.is_reversible` for each enabled pair.
 
     Readable and slow (``O(m)`` calls of :func:`~reversibility.holds` per
     outcome); :func:`classify` must agree with it on every world, which the
     test suite checks.
+
+    See Also
+    --------
+    classify : The same answers, on arrays.
+    is_reversible : One pair.
 
     Examples
     --------
@@ -89,6 +88,7 @@ def classify_reference(
             metric=metric,
             eps=eps,
             eps_prime=eps_prime,
+            max_length=max_length,
         )
         for s, a in enabled_pairs(G)
     }
@@ -172,6 +172,12 @@ def classify(
     LtsError
         If ``G`` is not a world, or the metric cannot compare its states.
 
+    See Also
+    --------
+    is_reversible : One pair.
+    holds : Whether one reversibility holds.
+    classify_reference : The per-pair reference.
+
     Notes
     -----
     The bulk path (:mod:`reversibility.bulk`) covers the discrete metric on
@@ -204,50 +210,108 @@ def classify(
     >>> classify(C).tolist()
     [True, False, True]
     """
-    _check_reverses(reverses)
-    # Other kinds of reverses (sequences, strategies) are dispatched here,
-    # before the options that only single actions and models share.
-    path: dict[str, Any] = {"pair": pair, "hold": hold, "metric": metric, "eps": eps}
-    if isinstance(reverses, str) and reverses == "sequences":
-        return classify_sequences(G, eps_prime=eps_prime, max_length=max_length, **path)
-    if isinstance(reverses, str) and reverses == "strategies":
-        _check_no_length(max_length)
-        return classify_strategies(G, eps_prime=eps_prime, **path)
-    _check_action_options(
+    kind, d = define(
         reverses=reverses,
         pair=pair,
         hold=hold,
+        metric=metric,
         eps=eps,
         eps_prime=eps_prime,
         max_length=max_length,
     )
-    options: dict[str, Any] = {
-        "reverses": reverses,
-        "pair": pair,
-        "hold": hold,
-        "metric": metric,
-        "eps": eps,
-        "eps_prime": eps_prime,
-    }
     if isinstance(G, CompiledLTS):
-        result = classify_compiled(G, **options)
-        if result is not None:
-            return result
-        answers = classify_reference(G.to_graph(), **options)
-        ps, pa, _ = G.pairs()
-        st, ac = G.states, G.actions
-        return np.fromiter(
-            (answers[st[s], ac[a]] for s, a in zip(ps.tolist(), pa.tolist(), strict=True)),
-            dtype=bool,
-            count=len(ps),
-        )
-    lts.check_world(G)
-    C = lts.compile(G)
-    result = classify_compiled(C, **options)
-    if result is None:
-        return classify_reference(G, **options)
-    ps, pa, _ = C.pairs()
-    st, ac = C.states, C.actions
-    return {
-        (st[s], ac[a]): v for s, a, v in zip(ps.tolist(), pa.tolist(), result.tolist(), strict=True)
-    }
+        return kind.classify(G, d, None)
+    C = lts.compile(lts.check_world(G))
+    return pair_dict(C, kind.classify(C, d, G).tolist())
+
+
+def is_reversible(
+    G: nx.MultiDiGraph,
+    s: Any,
+    a: Any,
+    *,
+    pair: str = "strong",
+    hold: str = "strong",
+    reverses: Any = "actions",
+    metric: Metric | None = None,
+    eps: float = 0.0,
+    eps_prime: float = 0.0,
+    max_length: int | None = None,
+) -> bool:
+    """Whether the state-action pair ``(s, a)`` is reversible (SPEC §2.4).
+
+    Parameters
+    ----------
+    G : networkx.MultiDiGraph
+        The world.
+    s, a : hashable
+        The pair. If ``a`` is not enabled at ``s`` the answer is ``False``:
+        there is nothing to undo.
+    pair : {"strong", "weak"}
+        Every outcome (strong) or some outcome (weak) must be undoable.
+    hold : {"strong", "weak"}
+        How each reversibility must hold (:func:`~reversibility.holds`);
+        with ``reverses="strategies"`` also ``"strong-cyclic"``.
+    reverses : "actions", "sequences", "strategies" or ModelBase
+        The candidate reverses: any single action of the world, or only the
+        model's reversibilities; ``"sequences"`` (the path world, see
+        :func:`~reversibility.reversals.is_reversible_by_sequences`) or
+        ``"strategies"`` (closed-loop returns, see
+        :func:`~reversibility.returns.is_reversible_by_strategies`).
+    metric, eps, eps_prime
+        As for :func:`~reversibility.holds`.
+    max_length : int, optional
+        Used by ``reverses="sequences"`` with ``hold="strong"``; otherwise it
+        must stay ``None``.
+
+    Returns
+    -------
+    bool
+        Whether every outcome (``pair="strong"``) or some outcome
+        (``"weak"``) of ``(s, a)`` can be undone.
+
+    Raises
+    ------
+    LtsError
+        If ``s`` is not a state of ``G``.
+    OptionError
+        On an unknown option value, a negative tolerance, or ``max_length``
+        given where it does not apply.
+
+    See Also
+    --------
+    holds : Whether one reversibility holds.
+    classify : Every enabled pair at once.
+
+    Notes
+    -----
+    Local: only the part of ``G`` the question reaches is read. With single
+    actions, ``G.succ`` of ``s``, its outcomes and where their reverses
+    lead (``O(c)`` candidate sets for ``c = |post(s, a)|`` outcomes, each
+    checked with :func:`~reversibility.holds`); with sequences or
+    strategies, the part reachable from ``s``, compiled, ``O(n_s + m_s)``.
+
+    References
+    ----------
+    Kruusmaa, Gavshin, Eppendahl, "Don't Do Things You Can't Undo", §II
+    ("a total of four definitions").
+
+    Examples
+    --------
+    >>> from lts.examples import slippery_ledge
+    >>> G = slippery_ledge()
+    >>> is_reversible(G, "safe", "step", pair="weak"), is_reversible(G, "safe", "step")
+    (True, False)
+    >>> is_reversible(G, "fallen", "step")
+    False
+    """
+    kind, d = define(
+        reverses=reverses,
+        pair=pair,
+        hold=hold,
+        metric=metric,
+        eps=eps,
+        eps_prime=eps_prime,
+        max_length=max_length,
+    )
+    return kind.answer(G, s, a, d)

@@ -1,0 +1,248 @@
+"""What a reversibility question is: one frozen, validated value (paper §II, SPEC §2.4).
+
+Every public entry point (:func:`~reversibility.classify`,
+:func:`~reversibility.is_reversible`, :func:`~reversibility.classify_sequences`,
+:func:`~reversibility.classify_strategies`, ...) turns its keyword options into
+one :class:`Definition` with :meth:`Definition.build`, which validates them
+here and only here. The algorithms receive the value, never the loose
+keywords. The accepted option values are defined once, below.
+
+A :class:`Kind` describes one kind of reverse (single actions and models,
+sequences, strategies): which ``hold`` values it accepts, whether it takes a
+length bound, and its two entry points. The registry of kinds is
+:data:`reversibility.kinds.KINDS`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Literal
+
+import numpy as np
+import numpy.typing as npt
+
+from lts.compiled import CompiledLTS
+from lts.metrics import Discrete
+from reversibility.errors import OptionError, OptionTypeError, check_option, check_tolerance
+
+if TYPE_CHECKING:
+    import networkx as nx
+
+__all__ = [
+    "DEFAULT_BUDGET",
+    "GUARANTEES",
+    "PAIRS",
+    "STRENGTHS",
+    "Definition",
+    "Hold",
+    "Kind",
+    "Pair",
+    "check_budget",
+    "check_length",
+]
+
+Pair = Literal["strong", "weak"]
+Hold = Literal["strong", "weak", "strong-cyclic"]
+
+#: The pair definitions: every outcome (strong) or some outcome (weak) undoable.
+PAIRS: tuple[Pair, ...] = ("strong", "weak")
+#: How a reversibility holds (:func:`~reversibility.holds`).
+STRENGTHS: tuple[Pair, ...] = ("strong", "weak")
+#: The guarantees of a return strategy, weakest first.
+GUARANTEES: tuple[Hold, ...] = ("weak", "strong", "strong-cyclic")
+#: Default number of belief states (sets of states) a conformant search may store.
+DEFAULT_BUDGET = 100_000
+
+
+def check_length(name: str, value: Any, *, required: bool) -> int | None:
+    """Return ``value`` as an ``int`` if it is a non-negative integer (``None`` if allowed).
+
+    Examples
+    --------
+    >>> check_length("max_length", 3, required=True), check_length("k", None, required=False)
+    (3, None)
+    >>> check_length("max_length", -1, required=False)
+    Traceback (most recent call last):
+    ...
+    reversibility.errors.OptionError: max_length=-1 must be a non-negative integer
+    """
+    if value is None:
+        if required:
+            raise OptionError(f"{name} is required here (a bound on the search), got None")
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | np.integer):
+        raise OptionTypeError(f"{name}={value!r} must be a non-negative integer")
+    if value < 0:
+        raise OptionError(f"{name}={value!r} must be a non-negative integer")
+    return int(value)
+
+
+def check_budget(budget: Any) -> int:
+    """Return ``budget`` as an ``int`` if it is a positive integer.
+
+    Examples
+    --------
+    >>> check_budget(10)
+    10
+    >>> check_budget(0)
+    Traceback (most recent call last):
+    ...
+    reversibility.errors.OptionError: budget=0 must be a positive integer
+    """
+    if isinstance(budget, bool) or not isinstance(budget, int | np.integer):
+        raise OptionTypeError(f"budget={budget!r} must be a positive integer")
+    if budget < 1:
+        raise OptionError(f"budget={budget!r} must be a positive integer")
+    return int(budget)
+
+
+@dataclass(frozen=True)
+class Kind:
+    """One kind of reverse: its options and its two entry points.
+
+    Attributes
+    ----------
+    name : str
+        The value of ``reverses=`` that selects it (models select ``"actions"``).
+    holds : tuple of str
+        The accepted values of ``hold``.
+    length : {"none", "strong"}
+        ``"none"``: ``max_length`` must stay ``None``; ``"strong"``: it is
+        required with ``hold="strong"`` and refused otherwise.
+    no_length : str
+        Why a length bound is refused, for the message.
+    classify : callable
+        ``classify(C, definition, graph)``: a bool array aligned with
+        ``C.pairs()``; ``graph`` is the networkx world ``C`` came from, or
+        ``None``.
+    answer : callable
+        ``answer(G, s, a, definition)``: whether one pair of the world ``G``
+        (a graph or a :class:`~lts.CompiledLTS`) is reversible, looking only
+        at the part of the world the question reaches.
+
+    Examples
+    --------
+    >>> from reversibility.kinds import KINDS
+    >>> [(k.name, k.holds) for k in KINDS.values()]  # doctest: +NORMALIZE_WHITESPACE
+    [('actions', ('strong', 'weak')), ('sequences', ('strong', 'weak')),
+     ('strategies', ('weak', 'strong', 'strong-cyclic'))]
+    """
+
+    name: str
+    holds: tuple[str, ...]
+    length: Literal["none", "strong"]
+    no_length: str
+    classify: Callable[[CompiledLTS, Definition, nx.MultiDiGraph | None], npt.NDArray[np.bool_]]
+    answer: Callable[[Any, Any, Any, Definition], bool]
+
+
+@dataclass(frozen=True)
+class Definition:
+    """One reversibility question: which pairs count as reversible, and how.
+
+    Build it with :meth:`build`, which validates every field; the fields
+    are then exactly what the algorithms read.
+
+    Attributes
+    ----------
+    kind : str
+        The kind of reverse (``"actions"``, ``"sequences"``, ``"strategies"``).
+    model : ModelBase or None
+        With ``kind="actions"``, a reversibility model restricting the
+        reverses; ``None`` means any single action.
+    pair : {"strong", "weak"}
+        Every outcome, or some outcome, must be undoable.
+    hold : {"strong", "weak", "strong-cyclic"}
+        How each return must hold (``"strong-cyclic"`` for strategies only).
+    metric : callable or None
+        ``d(x, y)``; ``None`` is the discrete metric.
+    eps, eps_prime : float
+        The tolerances, non-negative, ``inf`` allowed.
+    max_length : int or None
+        The length bound of a conformant search (sequences, strong holding).
+    budget : int
+        Belief states each conformant search may store.
+
+    Examples
+    --------
+    >>> from reversibility.kinds import KINDS
+    >>> d = Definition.build(KINDS["sequences"], hold="strong", max_length=3, eps=1)
+    >>> d.kind, d.pair, d.hold, d.eps, d.max_length, d.discrete
+    ('sequences', 'strong', 'strong', 1.0, 3, True)
+    >>> Definition.build(KINDS["actions"], hold="strong-cyclic")
+    Traceback (most recent call last):
+    ...
+    reversibility.errors.OptionError: hold='strong-cyclic' is not accepted; expected one of \
+'strong', 'weak'
+    """
+
+    kind: str
+    model: Any = None
+    pair: Pair = "strong"
+    hold: Hold = "strong"
+    metric: Any = None
+    eps: float = 0.0
+    eps_prime: float = 0.0
+    max_length: int | None = None
+    budget: int = DEFAULT_BUDGET
+
+    @classmethod
+    def build(
+        cls,
+        kind: Kind,
+        *,
+        model: Any = None,
+        pair: Any = "strong",
+        hold: Any = "strong",
+        metric: Any = None,
+        eps: Any = 0.0,
+        eps_prime: Any = 0.0,
+        max_length: Any = None,
+        budget: Any = DEFAULT_BUDGET,
+    ) -> Definition:
+        """Validate the options of one question of ``kind`` and freeze them.
+
+        Raises
+        ------
+        OptionError
+            On a value that is not accepted, with the message users get from
+            every public function (an :class:`OptionTypeError` for a wrong type).
+        """
+        check_option("pair", pair, PAIRS)
+        check_option("hold", hold, kind.holds)
+        e = check_tolerance("eps", eps)
+        ep = check_tolerance("eps_prime", eps_prime)
+        bound = check_length("max_length", max_length, required=False)
+        if kind.length == "strong":
+            if hold == "strong" and bound is None:
+                raise OptionError(
+                    f"max_length is required for reverses={kind.name!r} with hold='strong' "
+                    "(it bounds the conformant search), got None"
+                )
+            if hold != "strong" and bound is not None:
+                raise OptionError(
+                    f"max_length={bound!r} only applies to hold='strong'; with hold='weak' a "
+                    "sequence return is plain reachability, which needs no bound"
+                )
+        elif bound is not None:
+            raise OptionError(
+                f"max_length={bound!r} only applies to reverses='sequences' with "
+                f"hold='strong'; {kind.no_length}"
+            )
+        return cls(
+            kind=kind.name,
+            model=model,
+            pair=pair,
+            hold=hold,
+            metric=metric,
+            eps=e,
+            eps_prime=ep,
+            max_length=bound,
+            budget=check_budget(budget),
+        )
+
+    @property
+    def discrete(self) -> bool:
+        """Whether the metric is the discrete one (``B(s, ε) = {s}`` for finite ``ε``)."""
+        return self.metric is None or isinstance(self.metric, Discrete)

@@ -1,0 +1,105 @@
+"""The registry of kinds of reverse, and the one dispatch on ``reverses=``.
+
+Each kind of reverse is one module exposing a :class:`~reversibility.definition.Kind`
+as ``KIND``: single actions and models (:mod:`reversibility.pairs`), sequences
+(:mod:`reversibility.reversals`), closed-loop strategies
+(:mod:`reversibility.returns`). :func:`define` turns the keyword options of
+a public function into the kind and its validated
+:class:`~reversibility.definition.Definition`; :func:`~reversibility.classify`,
+:func:`~reversibility.is_reversible` and :func:`~reversibility.check_plan`
+go through it. A new kind is a new module and one line in :data:`KINDS`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from reversibility import pairs, returns, reversals
+from reversibility.definition import (
+    DEFAULT_BUDGET,
+    PAIRS,
+    Definition,
+    Kind,
+)
+from reversibility.errors import OptionError, OptionTypeError
+from reversibility.model import ModelBase
+
+__all__ = ["KINDS", "PAIRS", "REVERSES", "define", "kind_of"]
+
+#: The kinds of reverse by the value of ``reverses=`` that selects them.
+KINDS: dict[str, Kind] = {
+    kind.name: kind
+    for kind in (
+        pairs.KIND,
+        reversals.KIND,
+        returns.KIND,
+    )
+}
+#: The accepted string values of ``reverses=``; a model is accepted as well.
+REVERSES: tuple[str, ...] = tuple(KINDS)
+
+
+def kind_of(reverses: Any) -> Kind:
+    """The kind selected by ``reverses=``: a name of :data:`KINDS`, or a model (``"actions"``).
+
+    Raises
+    ------
+    OptionError
+        Listing the accepted values (an :class:`~reversibility.errors.OptionTypeError`
+        when ``reverses`` is neither a string nor a model).
+
+    Examples
+    --------
+    >>> kind_of("sequences").name, kind_of(ModelBase()).name
+    ('sequences', 'actions')
+    >>> kind_of("paths")
+    Traceback (most recent call last):
+    ...
+    reversibility.errors.OptionError: reverses='paths' is not accepted; expected one of \
+'actions', 'sequences', 'strategies' or a reversibility model (a reversibility.ModelBase)
+    """
+    if isinstance(reverses, ModelBase):
+        return KINDS["actions"]
+    kind = KINDS.get(reverses) if isinstance(reverses, str) else None
+    if kind is None:
+        listed = ", ".join(repr(r) for r in KINDS)
+        cls = OptionError if isinstance(reverses, str) else OptionTypeError
+        raise cls(
+            f"reverses={reverses!r} is not accepted; expected one of {listed} "
+            "or a reversibility model (a reversibility.ModelBase)"
+        )
+    return kind
+
+
+def define(
+    *,
+    reverses: Any = "actions",
+    pair: Any = "strong",
+    hold: Any = "strong",
+    metric: Any = None,
+    eps: Any = 0.0,
+    eps_prime: Any = 0.0,
+    max_length: Any = None,
+    budget: Any = DEFAULT_BUDGET,
+) -> tuple[Kind, Definition]:
+    """The kind and the validated definition of one question (the public options, once).
+
+    Examples
+    --------
+    >>> kind, d = define(reverses="strategies", hold="strong-cyclic")
+    >>> kind.name, d.hold, d.pair
+    ('strategies', 'strong-cyclic', 'strong')
+    """
+    kind = kind_of(reverses)
+    model = reverses if isinstance(reverses, ModelBase) else None
+    return kind, Definition.build(
+        kind,
+        model=model,
+        pair=pair,
+        hold=hold,
+        metric=metric,
+        eps=eps,
+        eps_prime=eps_prime,
+        max_length=max_length,
+        budget=budget,
+    )
