@@ -19,6 +19,8 @@ import networkx as nx
 import lts
 from lts.examples import EXAMPLES
 from reversibility import classify
+from reversibility.definition import GUARANTEES, PAIRS
+from reversibility.kinds import REVERSES
 
 __all__ = ["build_parser", "main"]
 
@@ -94,11 +96,9 @@ def build_parser(*, with_robot: bool = True) -> argparse.ArgumentParser:
         help="a world shipped with the package (repeatable); the default "
         "when no file is given is 'door'",
     )
-    check.add_argument("--pair", choices=("strong", "weak"), default="strong")
-    check.add_argument("--hold", choices=("strong", "weak", "strong-cyclic"), default="strong")
-    check.add_argument(
-        "--reverses", choices=("actions", "sequences", "strategies"), default="actions"
-    )
+    check.add_argument("--pair", choices=PAIRS, default="strong")
+    check.add_argument("--hold", choices=GUARANTEES, default="strong")
+    check.add_argument("--reverses", choices=REVERSES, default="actions")
     check.add_argument(
         "--max-length",
         type=int,

@@ -23,7 +23,7 @@ from reversibility.errors import OptionError, check_tolerance
 from reversibility.holding import Metric, Reversibility, holds, post_action
 from reversibility.model import ModelBase
 
-__all__ = ["KIND", "answer_pair", "candidate_reverses", "classify_world"]
+__all__ = ["KIND", "candidate_reverses"]
 
 
 def candidate_reverses(
@@ -68,7 +68,7 @@ def candidate_reverses(
     return found
 
 
-def answer_pair(G: nx.MultiDiGraph, s: Any, a: Any, d: Definition) -> bool:
+def _answer_pair(G: nx.MultiDiGraph, s: Any, a: Any, d: Definition) -> bool:
     """Single actions or a model's reverses on one pair: the readable reference.
 
     Reads only ``G.succ`` of ``s``, of its outcomes and of where their
@@ -84,7 +84,7 @@ def answer_pair(G: nx.MultiDiGraph, s: Any, a: Any, d: Definition) -> bool:
     --------
     >>> from lts.examples import slippery_ledge
     >>> from reversibility.kinds import KINDS
-    >>> answer_pair(slippery_ledge(), "safe", "step", Definition.build(KINDS["actions"]))
+    >>> _answer_pair(slippery_ledge(), "safe", "step", Definition.build(KINDS["actions"]))
     False
     """
     outcomes = post_action(G, s, a)
@@ -112,20 +112,20 @@ def answer_pair(G: nx.MultiDiGraph, s: Any, a: Any, d: Definition) -> bool:
     return any(undoable(t) for t in outcomes)
 
 
-def classify_world(
+def _classify_world(
     C: CompiledLTS, d: Definition, graph: nx.MultiDiGraph | None
 ) -> npt.NDArray[np.bool_]:
     """Single actions or a model on a compiled world, on arrays where it can.
 
     The bulk path (:func:`reversibility.bulk.classify_compiled`) answers the
     discrete and Manhattan metrics; anything else is answered by
-    :func:`answer_pair` pair by pair on ``graph`` (or ``C.to_graph()``).
+    :func:`_answer_pair` pair by pair on ``graph`` (or ``C.to_graph()``).
 
     Examples
     --------
     >>> from lts.examples import door
     >>> from reversibility.kinds import KINDS
-    >>> classify_world(lts.compile(door()), Definition.build(KINDS["actions"]), None).tolist()
+    >>> _classify_world(lts.compile(door()), Definition.build(KINDS["actions"]), None).tolist()
     [True, False, True]
     """
     result = classify_compiled(
@@ -143,7 +143,7 @@ def classify_world(
     ps, pa, _ = C.pairs()
     st, ac = C.states, C.actions
     return np.fromiter(
-        (answer_pair(G, st[s], ac[a], d) for s, a in zip(ps.tolist(), pa.tolist(), strict=True)),
+        (_answer_pair(G, st[s], ac[a], d) for s, a in zip(ps.tolist(), pa.tolist(), strict=True)),
         dtype=bool,
         count=len(ps),
     )
@@ -155,8 +155,8 @@ KIND = Kind(
     holds=STRENGTHS,
     length="none",
     no_length="single actions and models take no length bound",
-    classify=classify_world,
-    answer=answer_pair,
+    classify=_classify_world,
+    answer=_answer_pair,
 )
 
 

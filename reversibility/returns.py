@@ -363,10 +363,10 @@ def classify_strategies(
     """
     d = Definition.build(KIND, pair=pair, hold=hold, metric=metric, eps=eps, eps_prime=eps_prime)
     C = compiled(G)
-    return answer(G, C, classify_world(C, d, None))
+    return answer(G, C, _classify_world(C, d, None))
 
 
-def classify_world(
+def _classify_world(
     C: CompiledLTS, d: Definition, graph: nx.MultiDiGraph | None
 ) -> npt.NDArray[np.bool_]:
     """The strategies kind on a compiled world: a bool array aligned with ``C.pairs()``.
@@ -377,7 +377,7 @@ def classify_world(
     --------
     >>> from lts.examples import slippery_ledge
     >>> d = Definition.build(KIND, hold="weak")
-    >>> classify_world(lts.compile(slippery_ledge()), d, None).tolist()
+    >>> _classify_world(lts.compile(slippery_ledge()), d, None).tolist()
     [False, True, True]
     """
     if d.discrete and not math.isinf(d.eps):
@@ -498,16 +498,16 @@ def is_reversible_by_strategies(
     [False, True]
     """
     d = Definition.build(KIND, pair=pair, hold=hold, metric=metric, eps=eps, eps_prime=eps_prime)
-    return answer_pair(G, s, a, d)
+    return _answer_pair(G, s, a, d)
 
 
-def answer_pair(G: Any, s: Any, a: Any, d: Definition) -> bool:
+def _answer_pair(G: Any, s: Any, a: Any, d: Definition) -> bool:
     """The strategies kind on one pair, over the part of ``G`` reachable from ``s``.
 
     Examples
     --------
     >>> from lts.examples import slippery_ledge
-    >>> answer_pair(slippery_ledge(), "safe", "step", Definition.build(KIND, pair="weak"))
+    >>> _answer_pair(slippery_ledge(), "safe", "step", Definition.build(KIND, pair="weak"))
     True
     """
     C, i, outs = pair_outcomes(G, s, a)
@@ -524,6 +524,6 @@ KIND = Kind(
     holds=GUARANTEES,
     length="none",
     no_length="return strategies take no length bound",
-    classify=classify_world,
-    answer=answer_pair,
+    classify=_classify_world,
+    answer=_answer_pair,
 )

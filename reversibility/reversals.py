@@ -585,10 +585,10 @@ def classify_sequences(
         budget=budget,
     )
     C = compiled(G)
-    return answer(G, C, classify_world(C, d, None))
+    return answer(G, C, _classify_world(C, d, None))
 
 
-def classify_world(C: CompiledLTS, d: Definition, graph: nx.MultiDiGraph | None) -> Any:
+def _classify_world(C: CompiledLTS, d: Definition, graph: nx.MultiDiGraph | None) -> Any:
     """The sequences kind on a compiled world: a bool array aligned with ``C.pairs()``.
 
     ``d`` is a validated :class:`~reversibility.definition.Definition`;
@@ -598,7 +598,7 @@ def classify_world(C: CompiledLTS, d: Definition, graph: nx.MultiDiGraph | None)
     --------
     >>> from lts.examples import slippery_ledge
     >>> d = Definition.build(KIND, hold="weak")
-    >>> classify_world(lts.compile(slippery_ledge()), d, None).tolist()
+    >>> _classify_world(lts.compile(slippery_ledge()), d, None).tolist()
     [False, True, True]
     """
     if d.hold == "weak" and d.discrete and not math.isinf(d.eps):
@@ -629,13 +629,13 @@ def classify_world(C: CompiledLTS, d: Definition, graph: nx.MultiDiGraph | None)
     return np.asarray(values, dtype=bool)
 
 
-def answer_pair(G: Any, s: Any, a: Any, d: Definition) -> bool:
+def _answer_pair(G: Any, s: Any, a: Any, d: Definition) -> bool:
     """The sequences kind on one pair, over the part of ``G`` reachable from ``s``.
 
     Examples
     --------
     >>> from lts.examples import pushing_corridor
-    >>> answer_pair(pushing_corridor(), (0, 0, 1), "forward", Definition.build(KIND, hold="weak"))
+    >>> _answer_pair(pushing_corridor(), (0, 0, 1), "forward", Definition.build(KIND, hold="weak"))
     True
     """
     C, i, outs = pair_outcomes(G, s, a)
@@ -703,7 +703,7 @@ def is_reversible_by_sequences(
         max_length=max_length,
         budget=budget,
     )
-    return answer_pair(G, s, a, d)
+    return _answer_pair(G, s, a, d)
 
 
 def _is_state(G: nx.MultiDiGraph, x: Any) -> bool:
@@ -719,6 +719,6 @@ KIND = Kind(
     holds=STRENGTHS,
     length="strong",
     no_length="",
-    classify=classify_world,
-    answer=answer_pair,
+    classify=_classify_world,
+    answer=_answer_pair,
 )

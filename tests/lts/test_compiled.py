@@ -95,3 +95,42 @@ class TestLabels:
         G = lts.from_transitions([(0, "", 1), (1, ("ab", "cd"), 0), (0, ((1, 2),), 0)])
         H = lts.compile(G).to_graph()
         assert set(lts.transitions(H)) == set(lts.transitions(G))
+
+
+def _compile_by_edges(G: nx.MultiDiGraph) -> lts.CompiledLTS:
+    """The straightforward compile: one pass over G.edges(keys=True)."""
+    sidx = {s: i for i, s in enumerate(G)}
+    aidx: dict[object, int] = {}
+    rows = [(sidx[s], aidx.setdefault(a, len(aidx)), sidx[t]) for s, t, a in G.edges(keys=True)]
+    src, act, dst = (list(c) for c in zip(*rows, strict=True)) if rows else ([], [], [])
+    return lts.CompiledLTS(list(G), list(aidx), np.array(src), np.array(act), np.array(dst))
+
+
+class TestCompileFromAdjacency:
+    @given(G=worlds(max_transitions=12))
+    def test_equals_the_pass_over_the_edges(self, G: nx.MultiDiGraph) -> None:
+        C, R = lts.compile(G), _compile_by_edges(G)
+        assert C.states == R.states and C.actions == R.actions
+        for name in ("src", "act", "dst", "out_ptr", "in_src", "in_act", "in_ptr"):
+            assert getattr(C, name).tolist() == getattr(R, name).tolist(), name
+
+    def test_parallel_edges_and_isolated_states(self) -> None:
+        G = lts.from_transitions([(0, "a", 1), (0, "b", 1), (1, "a", 0)], states=[9])
+        C = lts.compile(G)
+        assert C.n_states == 3 and C.n_transitions == 3
+        assert sorted(lts.transitions(C.to_graph())) == sorted(lts.transitions(G))
+
+
+class TestPairsValue:
+    def test_is_computed_once_and_read_only(self) -> None:
+        C = lts.compile(lts.from_transitions([(0, "a", 1), (0, "a", 0), (1, "b", 0)]))
+        P = C.pairs()
+        assert P is C.pairs()
+        assert isinstance(P, lts.compiled.Pairs)
+        assert P.size.tolist() == [2, 1]
+        with pytest.raises(ValueError, match="read-only"):
+            P.ptr[0] = 5
+
+    def test_an_empty_world_has_no_pairs(self) -> None:
+        P = lts.compile(lts.from_transitions([], states=["x"])).pairs()
+        assert P.src.tolist() == [] and P.ptr.tolist() == [0]

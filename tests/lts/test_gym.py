@@ -13,8 +13,9 @@ import pytest
 
 import lts
 from lts.errors import LtsError
+from tests.support import require
 
-gymnasium = pytest.importorskip("gymnasium", reason="gymnasium is a test extra")
+gymnasium = require("gymnasium", reason="gymnasium is a test extra")
 
 
 def make(env_id: str, **kwargs):

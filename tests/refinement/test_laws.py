@@ -12,7 +12,7 @@ import math
 from typing import Any
 
 import networkx as nx
-from hypothesis import find, given, settings
+from hypothesis import event, find, given, settings, target
 from hypothesis import strategies as st
 
 import lts
@@ -63,6 +63,17 @@ def _claims_with_tolerance(G: nx.MultiDiGraph, data: st.DataObject) -> list[rv.R
     reverses = st.sampled_from(sorted(lts.actions(G), key=repr) or ["a"]) | _paths(G, 2)
     free = data.draw(st.lists(reversibilities(G, reverses=reverses), max_size=4), label="claims")
     return _claims(G) + free
+
+
+def _record(held: int) -> None:
+    """Show that a conditional law was not vacuous: how often its premise held.
+
+    ``event`` lists, in Hypothesis's statistics (``pytest --hypothesis-show-statistics``),
+    the share of examples where some claim held; ``target`` steers the search
+    towards examples with more of them.
+    """
+    event("some claim holds" if held else "no claim holds")
+    target(float(held), label="claims whose premise holds")
 
 
 # --------------------------------------------------------------------------- law 1
@@ -155,9 +166,12 @@ def test_law3_transitions_paths_and_loops_map_to_the_coarse_world(
 @given(case=refinements())
 def test_law4_weak_holding_is_reflected_downward(case: RefinementCase) -> None:
     coarse, fine, p = case
+    held = 0
     for r in _claims(fine):
         if rv.holds_weakly(fine, r):
+            held += 1
             assert rv.holds_weakly(coarse, p.reversibility(r)), r
+    _record(held)
 
 
 @given(case=NONEMPTY_VECTORS, data=st.data())
@@ -171,10 +185,13 @@ def test_law4_with_tolerances_when_the_map_does_not_expand_distances(
             assert manhattan(p(x), p(y)) <= manhattan(x, y)
     eps = data.draw(TOLERANCES, label="eps")
     eps_prime = data.draw(TOLERANCES, label="eps_prime")
+    held = 0
     for r in _claims_with_tolerance(fine, data):
         if rv.holds_weakly(fine, r, metric=manhattan, eps=eps, eps_prime=eps_prime):
+            held += 1
             image = p.reversibility(r)
             assert rv.holds_weakly(coarse, image, metric=manhattan, eps=eps, eps_prime=eps_prime)
+    _record(held)
 
 
 # --------------------------------------------------------------------------- law 5
@@ -249,9 +266,12 @@ def test_law5_strong_holding_transfers_along_an_isomorphism(
 @given(case=refinements())
 def test_law5_what_survives_strong_holding_reflects_as_weak(case: RefinementCase) -> None:
     coarse, fine, p = case
+    held = 0
     for r in _claims(fine):
         if rv.holds_strongly(fine, r):
+            held += 1
             assert rv.holds_weakly(coarse, p.reversibility(r))
+    _record(held)
 
 
 # --------------------------------------------------------------------------- law 6
@@ -402,9 +422,12 @@ def test_law11_more_tolerance_never_hurts_weak_holding(
 ) -> None:
     e1, e2 = sorted(data.draw(st.tuples(TOLERANCES, TOLERANCES), label="eps"))
     p1, p2 = sorted(data.draw(st.tuples(TOLERANCES, TOLERANCES), label="eps'"))
+    held = 0
     for W in (case.fine, case.coarse):
         for r in _claims_with_tolerance(W, data):
             if rv.holds_weakly(W, r, metric=manhattan, eps=e1, eps_prime=p1):
+                held += 1
                 assert rv.holds_weakly(W, r, metric=manhattan, eps=e2, eps_prime=p1)
                 assert rv.holds_weakly(W, r, metric=manhattan, eps=e1, eps_prime=p2)
                 assert rv.holds_weakly(W, r, metric=manhattan, eps=e2, eps_prime=p2)
+    _record(held)

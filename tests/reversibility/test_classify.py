@@ -239,7 +239,12 @@ class TestFallback:
         C = lts.compile(G)
         assert classify_compiled(C) is None
         R = ReversibilityModel(rules=[("a", lts.Path("bc"))])
-        assert rv.classify(G, reverses=R) == rv.classify_reference(G, reverses=R)
+        # Worked out by hand: from 1 the label Path("bc") leads to 0; from 3
+        # the path runs as b, c and leads to 0 too, so (0, a) is undone both
+        # ways. No other action has a reverse in the model.
+        expected = {(0, "a"): True, (1, lts.Path("bc")): False, (3, "b"): False, (4, "c"): False}
+        assert rv.classify(G, reverses=R) == expected
+        assert rv.classify_reference(G, reverses=R) == expected
         assert rv.classify(G, reverses=R)[(0, "a")] is True
         assert rv.classify(G, reverses=R, eps_prime=math.inf, hold="strong")[(0, "a")] is True
 

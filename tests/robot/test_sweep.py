@@ -32,6 +32,7 @@ from robot.sweep import (
     run_sweep,
     summarize,
 )
+from tests.support import require
 
 REPO = Path(__file__).resolve().parents[2]
 EXAMPLE = REPO / "docs" / "examples" / "sweep-delta-eps.toml"
@@ -94,7 +95,7 @@ def probe(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Any]:
 @pytest.fixture(scope="class")
 def cluster(probe: Any) -> Iterator[Any]:
     """A Dask LocalCluster on loopback, two single-threaded worker processes."""
-    distributed = pytest.importorskip("distributed")
+    distributed = require("distributed", reason="the cluster extra")
     with distributed.LocalCluster(
         n_workers=2,
         threads_per_worker=1,
