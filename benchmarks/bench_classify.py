@@ -17,6 +17,11 @@ Run::
 
     python benchmarks/bench_classify.py            # 10^4, 10^5, 10^6
     python benchmarks/bench_classify.py --sizes 10000 --repeat 5
+    python benchmarks/bench_classify.py --sizes 1000000 --graph-only
+
+The first line printed compares ``classify`` on a networkx world of the
+largest size with one bare pass over its edges, and times ``classify`` on
+the compiled form (issue 13, criterion 4).
 """
 
 from __future__ import annotations
@@ -222,12 +227,59 @@ def run_definitions(m: int, *, repeat: int, seed: int) -> None:
         print(f"{C.n_transitions:>9} transitions nondet: classify({shown}) {secs * 1e3:8.1f} ms")
 
 
+def clocks(repeat: int, fn: Callable[[], Any]) -> tuple[float, float]:
+    """Best wall-clock and best CPU seconds of ``repeat`` runs of ``fn``."""
+    wall = cpu = float("inf")
+    for _ in range(repeat):
+        w, c = time.perf_counter(), time.process_time()
+        fn()
+        wall = min(wall, time.perf_counter() - w)
+        cpu = min(cpu, time.process_time() - c)
+    return wall, cpu
+
+
+def run_graph(m: int, *, repeat: int, seed: int) -> None:
+    """``classify`` on a networkx world beside one bare pass over its edges (issue 13, crit. 4).
+
+    The target: ``classify(G)`` — checking, compiling, classifying and
+    building the dictionary — within 2x one ``for _ in G.edges(keys=True)``;
+    ``classify`` on the compiled form within 0.2 s. CPU time is printed
+    beside wall-clock time because the machine is shared.
+    """
+    C = random_world(m, deterministic=False, seed=seed)
+    G = C.to_graph()
+
+    def bare() -> None:
+        for _ in G.edges(keys=True):
+            pass
+
+    b_wall, b_cpu = clocks(repeat, bare)
+    k_wall, k_cpu = clocks(repeat, lambda: lts.compile(G))
+    g_wall, g_cpu = clocks(repeat, lambda: rv.classify(G))
+    Cg = lts.compile(G)
+    c_wall, c_cpu = clocks(repeat, lambda: rv.classify(Cg))
+    assert rv.classify(Cg).tolist() == list(rv.classify(G).values())
+    print(
+        f"{G.number_of_edges():>9} edges networkx: bare pass {b_wall * 1e3:7.1f} ms "
+        f"(cpu {b_cpu * 1e3:7.1f}) | compile {k_wall * 1e3:7.1f} ms ({k_wall / b_wall:4.2f}x, "
+        f"cpu {k_cpu / b_cpu:4.2f}x) | classify(G) {g_wall * 1e3:7.1f} ms "
+        f"ratio {g_wall / b_wall:4.2f}x (cpu {g_cpu / b_cpu:4.2f}x; target <= 2) | "
+        f"classify(C) {c_wall * 1e3:6.1f} ms (cpu {c_cpu * 1e3:6.1f}; target <= 200)"
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[10**4, 10**5, 10**6])
     parser.add_argument("--repeat", type=int, default=3, help="best of this many runs of ours")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--graph-only", action="store_true", help="only the networkx-world comparison"
+    )
     args = parser.parse_args()
+    run_graph(max(args.sizes), repeat=args.repeat, seed=args.seed)
+    if args.graph_only:
+        return
     for m in args.sizes:
         for deterministic in (True, False):
             run(m, deterministic=deterministic, repeat=args.repeat, seed=args.seed)

@@ -350,6 +350,33 @@ class CompiledLTS:
         )
 
 
+def _all_ints(states: list[Hashable]) -> bool:
+    return all(type(s) is int for s in states)
+
+
+def _integer_targets(
+    states: list[Hashable], neighbours: list[dict[Hashable, Any]], count: int
+) -> IntArray | None:
+    """The target indices when every state is a plain ``int``, on arrays; else ``None``.
+
+    Integer states (``.aut`` files, Gymnasium tables, generated worlds) are
+    the common case; there a sort replaces one hash lookup per transition,
+    whose random memory access dominates the cost of a large world.
+    """
+    if not states or not _all_ints(states):
+        return None
+    try:
+        labels = np.fromiter(states, dtype=np.int64, count=len(states))
+        targets = np.fromiter(chain.from_iterable(neighbours), dtype=np.int64, count=count)
+    except OverflowError:
+        return None
+    n = len(states)
+    if labels[0] == 0 and labels[-1] == n - 1 and bool((np.diff(labels) == 1).all()):
+        return targets.astype(np.int32)  # the states are 0..n-1 in order
+    order = np.argsort(labels, kind="stable")
+    return order[np.searchsorted(labels[order], targets)].astype(np.int32)
+
+
 def compile(G: nx.MultiDiGraph) -> CompiledLTS:
     """Number the states and actions of a world and store it as arrays.
 
@@ -380,16 +407,18 @@ def compile(G: nx.MultiDiGraph) -> CompiledLTS:
     # G.edges(keys=True) yields: by node, then neighbour, then key.
     neighbours = list(G._succ.values())
     states = list(G._succ)
-    sidx = {s: i for i, s in enumerate(states)}
     keydicts = list(chain.from_iterable(map(dict.values, neighbours)))
     labels = list(chain.from_iterable(keydicts))
     aidx = {a: j for j, a in enumerate(dict.fromkeys(labels))}
     n, pairs_st, m = len(states), len(keydicts), len(labels)
     fanout = np.fromiter(map(len, neighbours), dtype=np.int64, count=n)
     src = np.repeat(np.arange(n, dtype=np.int32), fanout)
-    dst = np.fromiter(
-        map(sidx.__getitem__, chain.from_iterable(neighbours)), dtype=np.int32, count=pairs_st
-    )
+    dst = _integer_targets(states, neighbours, pairs_st)
+    if dst is None:
+        sidx = dict(zip(states, range(n), strict=True))
+        dst = np.fromiter(
+            map(sidx.__getitem__, chain.from_iterable(neighbours)), dtype=np.int32, count=pairs_st
+        )
     if m != pairs_st:  # parallel edges: one (source, target) entry per key
         keys_per = np.fromiter(map(len, keydicts), dtype=np.int64, count=pairs_st)
         src, dst = np.repeat(src, keys_per), np.repeat(dst, keys_per)
