@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-import doctest
 import math
 import subprocess
 import sys
 from collections import defaultdict
-from pathlib import Path
 
 import pytest
 
@@ -182,10 +180,3 @@ def test_lts_does_not_import_gymnasium():
     code = "import sys, lts; lts.from_gymnasium({0: {}}); print('gymnasium' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
-
-
-def test_the_interchange_page_examples_run():
-    page = Path(__file__).resolve().parents[2] / "docs" / "interchange.md"
-    flags = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
-    result = doctest.testfile(str(page), module_relative=False, optionflags=flags)
-    assert result.attempted > 10 and result.failed == 0

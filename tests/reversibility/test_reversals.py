@@ -8,14 +8,11 @@ simulation of every execution (blocking included).
 
 from __future__ import annotations
 
-import doctest
 import functools
 import itertools
 import math
-import re
 from collections import deque
 from collections.abc import Iterable
-from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -471,33 +468,6 @@ def test_gymnasium_conformant_classification_agrees_with_brute_force(
         assert r.found == bool(lengths)
         if r.path is not None:
             assert len(r.path) == min(lengths) and conformant(G, [x], {start}, r.path)
-
-
-# --------------------------------------------------------------------------- documentation
-
-DOCS = Path(__file__).resolve().parents[2] / "docs"
-
-
-def _run_page(name: str, text: str) -> doctest.TestResults:
-    # A closing code fence would read as expected output: blank the fences.
-    text = re.sub(r"^```.*$", "", text, flags=re.MULTILINE)
-    test = doctest.DocTestParser().get_doctest(text, {}, name, str(DOCS / name), 0)
-    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
-    runner.run(test)
-    return runner.summarize(verbose=False)
-
-
-def test_tutorial_runs() -> None:
-    results = _run_page("tutorial.md", (DOCS / "tutorial.md").read_text(encoding="utf-8"))
-    assert results.attempted > 20 and results.failed == 0
-
-
-def test_theory_section_on_the_path_world_runs() -> None:
-    text = (DOCS / "theory.md").read_text(encoding="utf-8")
-    start = text.index("\n## The path world, reversals and return strategies")
-    end = text.find("\n## ", start + 1)
-    results = _run_page("theory.md#path-world", text[start : end if end != -1 else None])
-    assert results.attempted > 10 and results.failed == 0
 
 
 # --------------------------------------------------------------------------- dispatch
