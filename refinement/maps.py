@@ -226,6 +226,16 @@ def as_state_map(state_map: Any) -> Callable[[Any], Any]:
     A mapping becomes a callable that raises :class:`RefinementError` on a
     state it has no key for; a :class:`Refinement` gives its own state map.
 
+    Parameters
+    ----------
+    state_map : callable, Mapping or Refinement
+        The map from fine states to coarse ones.
+
+    Returns
+    -------
+    callable
+        ``f(fine_state) -> coarse_state``.
+
     Raises
     ------
     RefinementError
@@ -368,6 +378,12 @@ class Refinement:
         ``check=False`` the map is trusted, as for refinements that hold by
         construction (:func:`quotient`, :func:`compose`).
 
+    Attributes
+    ----------
+    fine, coarse : networkx.MultiDiGraph
+    state_map : callable or mapping
+        The map as given.
+
     Raises
     ------
     RefinementError
@@ -375,12 +391,6 @@ class Refinement:
         ``violations`` lists every uncovered coarse state and every fine
         transition without an image (and every fine state without an image
         in the coarse world).
-
-    Attributes
-    ----------
-    fine, coarse : networkx.MultiDiGraph
-    state_map : callable or mapping
-        The map as given.
 
     Examples
     --------
@@ -553,6 +563,16 @@ class Refinement:
 def identity(G: nx.MultiDiGraph) -> Refinement:
     """The identity refinement of ``G`` (law 1: ``id*(R) = R``).
 
+    Parameters
+    ----------
+    G : networkx.MultiDiGraph
+        The world, both fine and coarse.
+
+    Returns
+    -------
+    Refinement
+        ``G → G`` with every state mapped to itself.
+
     Examples
     --------
     >>> import lts
@@ -685,6 +705,11 @@ def path_refinement(p: Refinement, max_length: int, *, check: bool = False) -> R
         The length bound of both path closures.
     check : bool, keyword-only
         Verify the result (it is a refinement by law 8, which the tests check).
+
+    Returns
+    -------
+    Refinement
+        From ``Path W'`` to ``Path W`` (both closures up to ``max_length``).
 
     Raises
     ------

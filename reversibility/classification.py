@@ -32,6 +32,16 @@ def enabled_pairs(G: nx.MultiDiGraph) -> list[tuple[Any, Any]]:
     appear among the world's edges. This is the order of :func:`classify`'s
     dictionary.
 
+    Parameters
+    ----------
+    G : networkx.MultiDiGraph
+        The world.
+
+    Returns
+    -------
+    list of tuple
+        The pairs ``(s, a)`` with ``post(s, a) ≠ ∅``.
+
     Examples
     --------
     >>> G = lts.from_transitions([(1, "b", 0), (0, "a", 1), (0, "b", 0), (0, "a", 0)])
@@ -65,6 +75,18 @@ def classify_reference(
     Readable and slow (``O(m)`` calls of :func:`~reversibility.holds` per
     outcome); :func:`classify` must agree with it on every world, which the
     test suite checks.
+
+    Parameters
+    ----------
+    G : networkx.MultiDiGraph
+        The world.
+    reverses, pair, hold, metric, eps, eps_prime, max_length
+        As for :func:`classify`.
+
+    Returns
+    -------
+    dict
+        ``{(s, a): bool}`` for every enabled pair, in the order of :func:`enabled_pairs`.
 
     See Also
     --------

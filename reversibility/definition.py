@@ -58,6 +58,20 @@ DEFAULT_BUDGET = 100_000
 def check_length(name: str, value: Any, *, required: bool) -> int | None:
     """Return ``value`` as an ``int`` if it is a non-negative integer (``None`` if allowed).
 
+    Parameters
+    ----------
+    name : str
+        The option's name, for the message.
+    value : object
+        The value given.
+    required : bool
+        Whether ``None`` is refused.
+
+    Returns
+    -------
+    int or None
+        The bound.
+
     Examples
     --------
     >>> check_length("max_length", 3, required=True), check_length("k", None, required=False)
@@ -80,6 +94,16 @@ def check_length(name: str, value: Any, *, required: bool) -> int | None:
 
 def check_budget(budget: Any) -> int:
     """Return ``budget`` as an ``int`` if it is a positive integer.
+
+    Parameters
+    ----------
+    budget : object
+        The value given.
+
+    Returns
+    -------
+    int
+        The budget.
 
     Examples
     --------

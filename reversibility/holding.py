@@ -75,6 +75,16 @@ def as_reversibility(r: Any) -> Reversibility:
     Accepts a :class:`Reversibility`, a 4-tuple ``(s, a, s', ā)`` or the
     paper's notation ``((s, a), (s', ā))``.
 
+    Parameters
+    ----------
+    r : Reversibility or tuple
+        The claim, in one of the three forms.
+
+    Returns
+    -------
+    Reversibility
+        ``r`` itself if it is one, else a new one.
+
     Raises
     ------
     ModelError
@@ -150,6 +160,22 @@ def forward_outcomes(
     ``s'`` is an outcome and empty otherwise; with ``ε' = inf`` it is all
     of ``post(s, a)`` (the target is ignored).
 
+    Parameters
+    ----------
+    G : networkx.MultiDiGraph
+        The world.
+    r : Reversibility
+        The claim; its source, action and target are used.
+    metric : callable, optional
+        ``d(x, y)``; default :data:`lts.metrics.discrete`.
+    eps_prime : float
+        Which forward outcomes count as ``r.target``.
+
+    Returns
+    -------
+    set
+        The outcomes ``x`` of ``(r.source, r.action)`` with ``d(x, r.target) ≤ ε'``.
+
     Raises
     ------
     LtsError
@@ -182,8 +208,31 @@ def holds_weakly(
     """Whether ``r`` holds weakly in ``G``: some counted outcome has some return within ``ε``.
 
     ``∃ x ∈ X, ∃ y ∈ post(x, ā): d(y, s) ≤ ε`` with
-    ``X = {x ∈ post(s, a) | d(x, s') ≤ ε'}`` (SPEC §2.3). Parameters,
-    returns and errors are those of :func:`holds`.
+    ``X = {x ∈ post(s, a) | d(x, s') ≤ ε'}`` (SPEC §2.3). Errors are
+    those of :func:`holds`.
+
+    Parameters
+    ----------
+    G : networkx.MultiDiGraph
+        The world.
+    r : Reversibility
+        The claim ``((s, a), (s', ā))``, in any form :func:`as_reversibility` accepts.
+    metric : callable, optional
+        ``d(x, y)``; default :data:`lts.metrics.discrete`.
+    eps : float
+        How close to ``s`` a return must land (closed ball).
+    eps_prime : float
+        Which forward outcomes count as ``s'``.
+
+    Returns
+    -------
+    bool
+        Whether ``r`` holds weakly in ``G``.
+
+    See Also
+    --------
+    holds : Either strength, by name.
+    holds_strongly : The other strength.
 
     Examples
     --------
@@ -215,8 +264,31 @@ def holds_strongly(
     """Whether ``r`` holds strongly: every counted outcome, and one at least, returns surely.
 
     ``X ≠ ∅`` and every ``x ∈ X`` has ``post(x, ā) ≠ ∅`` and
-    ``d(y, s) ≤ ε`` for every ``y ∈ post(x, ā)`` (SPEC §2.3). Parameters,
-    returns and errors are those of :func:`holds`.
+    ``d(y, s) ≤ ε`` for every ``y ∈ post(x, ā)`` (SPEC §2.3). Errors are
+    those of :func:`holds`.
+
+    Parameters
+    ----------
+    G : networkx.MultiDiGraph
+        The world.
+    r : Reversibility
+        The claim ``((s, a), (s', ā))``, in any form :func:`as_reversibility` accepts.
+    metric : callable, optional
+        ``d(x, y)``; default :data:`lts.metrics.discrete`.
+    eps : float
+        How close to ``s`` a return must land (closed ball).
+    eps_prime : float
+        Which forward outcomes count as ``s'``.
+
+    Returns
+    -------
+    bool
+        Whether ``r`` holds strongly in ``G``.
+
+    See Also
+    --------
+    holds : Either strength, by name.
+    holds_weakly : The other strength.
 
     Examples
     --------
@@ -273,6 +345,8 @@ def holds(
     Returns
     -------
     bool
+        Whether ``r`` holds with the given strength and tolerances.
+
 
     Raises
     ------
@@ -281,6 +355,11 @@ def holds(
         reversibility, or the metric cannot compare two states.
     OptionError
         On an unknown ``strength`` or a negative tolerance.
+
+    See Also
+    --------
+    is_reversible : Whether some reversibility of a pair holds, for each outcome.
+    classify : Every enabled pair at once.
 
     Notes
     -----

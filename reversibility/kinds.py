@@ -42,6 +42,16 @@ REVERSES: tuple[str, ...] = tuple(KINDS)
 def kind_of(reverses: Any) -> Kind:
     """The kind selected by ``reverses=``: a name of :data:`KINDS`, or a model (``"actions"``).
 
+    Parameters
+    ----------
+    reverses : str or ModelBase
+        The value of ``reverses=``.
+
+    Returns
+    -------
+    Kind
+        Its entry in :data:`KINDS`.
+
     Raises
     ------
     OptionError
@@ -83,6 +93,24 @@ def define(
     budget: Any = DEFAULT_BUDGET,
 ) -> tuple[Kind, Definition]:
     """The kind and the validated definition of one question (the public options, once).
+
+    Parameters
+    ----------
+    reverses : str or ModelBase
+        The kind of reverse (a model selects ``"actions"``).
+    pair, hold, metric, eps, eps_prime, max_length, budget
+        The options of :func:`~reversibility.classify` and
+        :func:`~reversibility.classify_sequences`.
+
+    Returns
+    -------
+    (Kind, Definition)
+        The kind that answers, and the question it answers.
+
+    Raises
+    ------
+    OptionError
+        On any option value that is not accepted.
 
     Examples
     --------

@@ -42,6 +42,29 @@ def candidate_reverses(
     forward outcome that counts as ``t`` (no other single action can make
     the reversibility hold); for a model, the model's reverses.
 
+    Parameters
+    ----------
+    G : networkx.MultiDiGraph
+        The world.
+    s, a, t : hashable
+        The pair and one of its outcomes.
+    reverses : "actions" or ModelBase
+        Single actions of the world, or a model's reverses.
+    metric : callable, optional
+        ``d(x, y)``; default :data:`lts.metrics.discrete`.
+    eps_prime : float
+        Which forward outcomes count as ``t``.
+
+    Returns
+    -------
+    set
+        The candidate reverses ``ā``.
+
+    Raises
+    ------
+    OptionError
+        For a kind of reverse without a finite set of candidates.
+
     Examples
     --------
     >>> G = lts.from_transitions([(0, "a", 1), (1, "b", 0), (1, "c", 1)])

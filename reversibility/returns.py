@@ -184,6 +184,11 @@ def return_strategy(
     OptionError
         On an unknown guarantee.
 
+    See Also
+    --------
+    shortest_reversal : An open-loop sequence with some execution that returns.
+    conformant_reversal : One open-loop sequence every execution of which returns.
+
     Notes
     -----
     ``"weak"`` and ``"strong"``: ``O(n + m)`` (a backward breadth-first
@@ -479,6 +484,20 @@ def is_reversible_by_strategies(
     This is ``rv.is_reversible(G, s, a, reverses="strategies", ...)`` with the
     meaning of :func:`classify_strategies`. A pair whose action is not
     enabled is not reversible.
+
+    Parameters
+    ----------
+    G : networkx.MultiDiGraph or lts.CompiledLTS
+        The world; of a graph only the part reachable from ``s`` is read.
+    s, a : hashable
+        The pair.
+    pair, hold, metric, eps, eps_prime
+        As for :func:`classify_strategies`.
+
+    Returns
+    -------
+    bool
+        Whether the pair is reversible with return strategies.
 
     Raises
     ------

@@ -130,6 +130,11 @@ def scc_labels(G: Any) -> npt.NDArray[np.int32]:
     G : networkx.MultiDiGraph or lts.CompiledLTS
         The world.
 
+    Returns
+    -------
+    numpy.ndarray of int32
+        One component label per state index.
+
     Notes
     -----
     ``O(n + m)`` (scipy's Pearce algorithm on a CSR matrix).
@@ -191,6 +196,11 @@ def shortest_reversal(
         If ``source`` or ``target`` is not a state of ``G``.
     OptionError
         On a negative tolerance or a bad bound.
+
+    See Also
+    --------
+    conformant_reversal : One sequence every execution of which returns.
+    return_strategy : A closed-loop way back, reacting to the state reached.
 
     Notes
     -----
@@ -357,6 +367,11 @@ def conformant_reversal(
     OptionError
         If ``max_length`` is missing or not a non-negative integer, or on a
         bad ``budget`` or tolerance.
+
+    See Also
+    --------
+    shortest_reversal : A sequence with some execution that returns.
+    return_strategy : A closed-loop way back, reacting to the state reached.
 
     Notes
     -----
@@ -671,6 +686,20 @@ def is_reversible_by_sequences(
     This is ``rv.is_reversible(G, s, a, reverses="sequences", ...)``, with
     the meaning of :func:`classify_sequences`. A pair whose action is not
     enabled is not reversible.
+
+    Parameters
+    ----------
+    G : networkx.MultiDiGraph or lts.CompiledLTS
+        The world; of a graph only the part reachable from ``s`` is read.
+    s, a : hashable
+        The pair.
+    pair, hold, metric, eps, eps_prime, max_length, budget
+        As for :func:`classify_sequences`.
+
+    Returns
+    -------
+    bool
+        Whether the pair is reversible with sequences.
 
     Raises
     ------
