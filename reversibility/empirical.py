@@ -41,6 +41,7 @@ from reversibility.holding import STRENGTHS, Reversibility, forward_outcomes
 from reversibility.model import ModelBase
 
 __all__ = [
+    "NO_DISTANCE",
     "Comparison",
     "NearestIndex",
     "Prediction",
@@ -49,6 +50,10 @@ __all__ = [
     "compare",
     "empirical_world",
 ]
+
+#: The distance reported when there is no memory to measure from: the one
+#: sentinel of every learner (:class:`Prediction`, :meth:`NearestIndex.nearest`).
+NO_DISTANCE = math.inf
 
 #: Below this many memories added since the last rebuild of the KD-tree, the
 #: new ones are scanned by brute force; beyond it, and beyond a 64th of the
@@ -213,7 +218,7 @@ class NearestIndex:
             # d - offset + j·τ < floor(max_distance) - offset + 1/2 (cKDTree's bound is strict).
             room = math.floor(max_distance) - offset
             if room < 0:
-                return -1, math.inf
+                return -1, NO_DISTANCE
             bound = room + 0.5
         else:
             bound = math.inf
@@ -221,7 +226,7 @@ class NearestIndex:
         q[:-1] = v[self._cols]
         dist, i = self._tree.query(q, k=1, p=1, distance_upper_bound=bound, workers=1)
         if dist == math.inf:
-            return -1, math.inf
+            return -1, NO_DISTANCE
         i = int(i)
         # d + i·τ with d an integer and i·τ < 1/2: rounding recovers d exactly.
         tau = self._tau if self._tau is not None else 0.0  # set whenever this path runs
@@ -244,7 +249,7 @@ class NearestIndex:
         dist, idx = np.atleast_1d(dist), np.atleast_1d(idx)
         best = float(dist[0])
         if not math.isfinite(best):
-            return -1, math.inf
+            return -1, NO_DISTANCE
         tied = idx[dist == best]
         if len(tied) == k and k < self._in_tree:  # maybe more ties than we asked for
             tied = np.asarray(self._tree.query_ball_point(v, r=best, p=1), dtype=int)
@@ -266,15 +271,15 @@ class NearestIndex:
             ``(-1, inf)`` when no stored point lies within ``max_distance``.
         """
         if self._n == 0:
-            return -1, math.inf
+            return -1, NO_DISTANCE
         v, integral = self._vector(x)
         if not self._kd:
             i, d = self._scan(v, 0)
-            return (i, d) if d <= max_distance else (-1, math.inf)
+            return (i, d) if d <= max_distance else (-1, NO_DISTANCE)
         buffered = self._n - self._in_tree
         if buffered > _MIN_BUFFER and buffered * _BUFFER_FRACTION > self._in_tree:
             self._rebuild()
-        best_i, best_d = -1, math.inf
+        best_i, best_d = -1, NO_DISTANCE
         if self._in_tree and self._tau is not None:
             if integral or (v == np.rint(v)).all():
                 best_i, best_d = self._tree_nearest_integral(v, max_distance)
@@ -290,7 +295,7 @@ class NearestIndex:
             if d < best_d:  # on a tie the tree's point is the earlier one
                 best_i, best_d = i, d
         if best_d > max_distance:
-            return -1, math.inf
+            return -1, NO_DISTANCE
         return best_i, best_d
 
 
@@ -300,7 +305,8 @@ class Prediction(NamedTuple):
     ``irreversible`` is ``True`` when the learner predicts that the action
     cannot be undone (in the robot experiment: a collision, a stall);
     ``random`` says the learner had nothing within ``δ`` and guessed;
-    ``distance`` is the distance to the memory used (``inf`` when none) and
+    ``distance`` is the distance to the memory used (:data:`NO_DISTANCE`,
+    ``inf``, when none) and
     ``memory`` its number among the memories of the same action (``-1``
     when none).
 
@@ -399,9 +405,9 @@ class ReversibilityLearner:
     def explain(self, s: Sequence[float], a: Hashable) -> Prediction:
         """The prediction for ``(s, a)`` with the memory it came from."""
         index = self._index.get(a)
-        i, d = (-1, math.inf) if index is None else index.nearest(s, max_distance=self.delta)
+        i, d = (-1, NO_DISTANCE) if index is None else index.nearest(s, max_distance=self.delta)
         if i < 0:
-            return Prediction(bool(self._rng.random() < 0.5), True, math.inf, -1)
+            return Prediction(bool(self._rng.random() < 0.5), True, NO_DISTANCE, -1)
         return Prediction(self._returns[a][i] > self.eps, False, d, i)
 
     def predict(self, s: Sequence[float], a: Hashable) -> bool:
