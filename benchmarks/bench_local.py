@@ -84,6 +84,7 @@ def main() -> None:
         {"reverses": "strategies", "hold": "strong-cyclic"},
     ]
     for opts in options:
+        rv.is_reversible(alone, *local[0], **opts)  # warm caches and imports once
         t_whole, whole = timed(
             lambda o=opts: [rv.is_reversible(G, s, a, **o) for s, a in questions]
         )
