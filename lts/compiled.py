@@ -407,11 +407,14 @@ def compile(G: nx.MultiDiGraph) -> CompiledLTS:
     # G.edges(keys=True) yields: by node, then neighbour, then key.
     neighbours = list(G._succ.values())
     states = list(G._succ)
-    keydicts = list(chain.from_iterable(map(dict.values, neighbours)))
-    labels = list(chain.from_iterable(keydicts))
+    n = len(states)
+    # Each key dict is walked once for the labels; a second time, for the
+    # keys per (source, target), only when some pair of states has parallel
+    # transitions.
+    labels = list(chain.from_iterable(chain.from_iterable(map(dict.values, neighbours))))
     aidx = {a: j for j, a in enumerate(dict.fromkeys(labels))}
-    n, pairs_st, m = len(states), len(keydicts), len(labels)
     fanout = np.fromiter(map(len, neighbours), dtype=np.int64, count=n)
+    pairs_st, m = int(fanout.sum()), len(labels)
     src = np.repeat(np.arange(n, dtype=np.int32), fanout)
     dst = _integer_targets(states, neighbours, pairs_st)
     if dst is None:
@@ -420,6 +423,7 @@ def compile(G: nx.MultiDiGraph) -> CompiledLTS:
             map(sidx.__getitem__, chain.from_iterable(neighbours)), dtype=np.int32, count=pairs_st
         )
     if m != pairs_st:  # parallel edges: one (source, target) entry per key
+        keydicts = chain.from_iterable(map(dict.values, neighbours))
         keys_per = np.fromiter(map(len, keydicts), dtype=np.int64, count=pairs_st)
         src, dst = np.repeat(src, keys_per), np.repeat(dst, keys_per)
     act = np.fromiter(map(aidx.__getitem__, labels), dtype=np.int32, count=m)
