@@ -114,6 +114,27 @@ class TestCompileFromAdjacency:
         for name in ("src", "act", "dst", "out_ptr", "in_src", "in_act", "in_ptr"):
             assert getattr(C, name).tolist() == getattr(R, name).tolist(), name
 
+    @given(G=vector_worlds(max_transitions=12))
+    def test_equals_the_pass_over_the_edges_with_tuple_states(self, G: nx.MultiDiGraph) -> None:
+        C, R = lts.compile(G), _compile_by_edges(G)
+        assert C.states == R.states and C.actions == R.actions
+        assert (C.src.tolist(), C.act.tolist(), C.dst.tolist()) == (
+            R.src.tolist(),
+            R.act.tolist(),
+            R.dst.tolist(),
+        )
+
+    @pytest.mark.parametrize("big", [12, 2**70])  # sorted into place; beyond int64
+    def test_integer_states_out_of_order(self, big: int) -> None:
+        G = lts.from_transitions([(7, "a", -3), (-3, "b", big), (big, "a", 7)], states=[5])
+        C, R = lts.compile(G), _compile_by_edges(G)
+        assert C.states == R.states and sorted(C.states) == [-3, 5, 7, big]
+        assert (C.src.tolist(), C.act.tolist(), C.dst.tolist()) == (
+            R.src.tolist(),
+            R.act.tolist(),
+            R.dst.tolist(),
+        )
+
     def test_parallel_edges_and_isolated_states(self) -> None:
         G = lts.from_transitions([(0, "a", 1), (0, "b", 1), (1, "a", 0)], states=[9])
         C = lts.compile(G)
