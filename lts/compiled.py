@@ -11,7 +11,8 @@ plus ``8 (n + 1)`` bytes of offsets, within the ~32 bytes/transition target.
 from __future__ import annotations
 
 from collections.abc import Hashable, Sequence
-from typing import Any
+from itertools import chain
+from typing import Any, NamedTuple
 
 import networkx as nx
 import numpy as np
@@ -21,13 +22,38 @@ from lts._validate import require_count, require_hashable, require_index, requir
 from lts.core import check_world
 from lts.errors import LtsError, LtsTypeError
 
-__all__ = ["CompiledLTS", "compile"]
+__all__ = ["CompiledLTS", "Pairs", "compile"]
 
 IntArray = npt.NDArray[np.int32]
 FloatArray = npt.NDArray[np.float64]
 
 #: The largest index the ``int32`` arrays hold.
 _MAX_INDEX = int(np.iinfo(np.int32).max)
+
+
+class Pairs(NamedTuple):
+    """The enabled state-action pairs of a :class:`CompiledLTS`, in transition order.
+
+    Pair ``k`` is ``(src[k], act[k])``; its transitions (and outcomes
+    ``CompiledLTS.dst[ptr[k]:ptr[k + 1]]``) are ``ptr[k]:ptr[k + 1]``. The
+    arrays are read-only: one value is computed per world and shared.
+
+    Examples
+    --------
+    >>> import lts
+    >>> P = lts.compile(lts.from_transitions([(0, "a", 1), (0, "a", 0), (1, "b", 0)])).pairs()
+    >>> P.src.tolist(), P.act.tolist(), P.ptr.tolist(), P.size.tolist()
+    ([0, 1], [0, 1], [0, 2, 3], [2, 1])
+    """
+
+    src: IntArray
+    act: IntArray
+    ptr: npt.NDArray[np.int64]
+
+    @property
+    def size(self) -> npt.NDArray[np.int64]:
+        """The number of outcomes of each pair."""
+        return np.diff(self.ptr)
 
 
 def _dedup_sorted(
@@ -82,6 +108,7 @@ class CompiledLTS:
 
     __slots__ = (
         "_action_index",
+        "_pairs",
         "_state_index",
         "act",
         "actions",
@@ -110,9 +137,18 @@ class CompiledLTS:
         presorted: bool = False,
     ) -> None:
         n = len(states)
-        src = np.ascontiguousarray(src, dtype=np.int32)
-        act = np.ascontiguousarray(act, dtype=np.int32)
-        dst = np.ascontiguousarray(dst, dtype=np.int32)
+        # Arrays of another dtype are checked before the cast, which would wrap
+        # or truncate them (int32 arrays, as compile() builds, need no check).
+        src, act, dst = (
+            np.ascontiguousarray(arr)
+            if isinstance(arr, np.ndarray) and arr.dtype == np.int32
+            else require_index_array(arr, bound, what)
+            for arr, bound, what in (
+                (src, n, "source"),
+                (act, len(actions), "action"),
+                (dst, n, "target"),
+            )
+        )
         if not (len(src) == len(act) == len(dst)):
             raise LtsError("src, act and dst must have equal lengths")
         if len(src):
@@ -149,6 +185,7 @@ class CompiledLTS:
         self._state_index: dict[Hashable, int] | None = None
         self._action_index: dict[Hashable, int] | None = None
         self.prob: FloatArray | None = None
+        self._pairs: Pairs | None = None
 
     @classmethod
     def from_arrays(
@@ -356,14 +393,15 @@ class CompiledLTS:
         a, b = np.searchsorted(acts, j, "left"), np.searchsorted(acts, j, "right")
         return self.in_src[lo + a : lo + b]
 
-    def pairs(self) -> tuple[IntArray, IntArray, npt.NDArray[np.int64]]:
-        """The enabled state-action pairs, in transition order.
+    def pairs(self) -> Pairs:
+        """The enabled state-action pairs, in transition order, computed once.
 
         Returns
         -------
-        (pair_src, pair_act, pair_ptr)
-            Pair ``k`` is ``(pair_src[k], pair_act[k])``; its transitions are
-            ``pair_ptr[k]:pair_ptr[k+1]``.
+        Pairs
+            ``(src, act, ptr)``: pair ``k`` is ``(src[k], act[k])``; its
+            transitions are ``ptr[k]:ptr[k+1]``. The same read-only value is
+            returned on every call.
 
         Examples
         --------
@@ -372,16 +410,23 @@ class CompiledLTS:
         >>> ps, pa, ptr = C.pairs()
         >>> [(C.states[s], C.actions[a]) for s, a in zip(ps, pa)], ptr.tolist()
         ([(0, 'a'), (1, 'b')], [0, 2, 3])
+        >>> C.pairs() is C.pairs()
+        True
         """
-        m = self.n_transitions
-        start = np.ones(m, dtype=bool)
-        if m:
-            start[1:] = (self.src[1:] != self.src[:-1]) | (self.act[1:] != self.act[:-1])
-        idx = np.flatnonzero(start)
-        ptr = np.empty(len(idx) + 1, dtype=np.int64)
-        ptr[:-1] = idx
-        ptr[-1] = m
-        return self.src[idx], self.act[idx], ptr
+        if self._pairs is None:
+            m = self.n_transitions
+            start = np.ones(m, dtype=bool)
+            if m:
+                start[1:] = (self.src[1:] != self.src[:-1]) | (self.act[1:] != self.act[:-1])
+            idx = np.flatnonzero(start)
+            ptr = np.empty(len(idx) + 1, dtype=np.int64)
+            ptr[:-1] = idx
+            ptr[-1] = m
+            ps, pa = self.src[idx], self.act[idx]
+            for arr in (ps, pa, ptr):
+                arr.setflags(write=False)
+            self._pairs = Pairs(ps, pa, ptr)
+        return self._pairs
 
     def to_graph(self) -> nx.MultiDiGraph:
         """Convert back to a world on :class:`networkx.MultiDiGraph`.
@@ -413,6 +458,33 @@ class CompiledLTS:
         )
 
 
+def _all_ints(states: list[Hashable]) -> bool:
+    return all(type(s) is int for s in states)
+
+
+def _integer_targets(
+    states: list[Hashable], neighbours: list[dict[Hashable, Any]], count: int
+) -> IntArray | None:
+    """The target indices when every state is a plain ``int``, on arrays; else ``None``.
+
+    Integer states (``.aut`` files, Gymnasium tables, generated worlds) are
+    the common case; there a sort replaces one hash lookup per transition,
+    whose random memory access dominates the cost of a large world.
+    """
+    if not states or not _all_ints(states):
+        return None
+    try:
+        labels = np.fromiter(states, dtype=np.int64, count=len(states))
+        targets = np.fromiter(chain.from_iterable(neighbours), dtype=np.int64, count=count)
+    except OverflowError:
+        return None
+    n = len(states)
+    if labels[0] == 0 and labels[-1] == n - 1 and bool((np.diff(labels) == 1).all()):
+        return targets.astype(np.int32)  # the states are 0..n-1 in order
+    order = np.argsort(labels, kind="stable")
+    return order[np.searchsorted(labels[order], targets)].astype(np.int32)
+
+
 def compile(G: nx.MultiDiGraph) -> CompiledLTS:
     """Number the states and actions of a world and store it as arrays.
 
@@ -438,20 +510,31 @@ def compile(G: nx.MultiDiGraph) -> CompiledLTS:
     ([0, 1], [0, 1], [1, 0])
     """
     check_world(G)
-    states = list(G.nodes)
-    sidx = {s: i for i, s in enumerate(states)}
-    aidx: dict[Hashable, int] = {}
-    m = G.number_of_edges()
-    src = np.empty(m, dtype=np.int32)
-    act = np.empty(m, dtype=np.int32)
-    dst = np.empty(m, dtype=np.int32)
-    for e, (s, t, a) in enumerate(G.edges(keys=True)):
-        src[e] = sidx[s]
-        dst[e] = sidx[t]
-        j = aidx.get(a)
-        if j is None:
-            j = aidx[a] = len(aidx)
-        act[e] = j
+    # networkx's adjacency dict-of-dicts-of-dicts (G.succ without its view
+    # wrappers), flattened by C-level iteration in the order
+    # G.edges(keys=True) yields: by node, then neighbour, then key.
+    neighbours = list(G._succ.values())
+    states = list(G._succ)
+    n = len(states)
+    # Each key dict is walked once for the labels; a second time, for the
+    # keys per (source, target), only when some pair of states has parallel
+    # transitions.
+    labels = list(chain.from_iterable(chain.from_iterable(map(dict.values, neighbours))))
+    aidx = {a: j for j, a in enumerate(dict.fromkeys(labels))}
+    fanout = np.fromiter(map(len, neighbours), dtype=np.int64, count=n)
+    pairs_st, m = int(fanout.sum()), len(labels)
+    src = np.repeat(np.arange(n, dtype=np.int32), fanout)
+    dst = _integer_targets(states, neighbours, pairs_st)
+    if dst is None:
+        sidx = dict(zip(states, range(n), strict=True))
+        dst = np.fromiter(
+            map(sidx.__getitem__, chain.from_iterable(neighbours)), dtype=np.int32, count=pairs_st
+        )
+    if m != pairs_st:  # parallel edges: one (source, target) entry per key
+        keydicts = chain.from_iterable(map(dict.values, neighbours))
+        keys_per = np.fromiter(map(len, keydicts), dtype=np.int64, count=pairs_st)
+        src, dst = np.repeat(src, keys_per), np.repeat(dst, keys_per)
+    act = np.fromiter(map(aidx.__getitem__, labels), dtype=np.int32, count=m)
     C = CompiledLTS(states, list(aidx), src, act, dst, graph=dict(G.graph))
     C.prob = _edge_probabilities(G, C, src, act, dst)
     return C

@@ -21,7 +21,7 @@ from typing import Any
 import networkx as nx
 
 import lts
-from refinement.errors import RefinementError, Violation
+from refinement.errors import RefinementError, RefinementTypeError, Violation
 from reversibility import Reversibility
 
 __all__ = [
@@ -129,7 +129,7 @@ class Projection:
         idx = tuple(indices)
         for i in idx:
             if isinstance(i, bool) or not isinstance(i, int) or i < 0:
-                raise RefinementError(
+                raise (RefinementError if isinstance(i, int) else RefinementTypeError)(
                     f"projection indices must be non-negative integers, got {i!r} in {idx!r}"
                 )
         if len(set(idx)) != len(idx):
@@ -226,6 +226,16 @@ def as_state_map(state_map: Any) -> Callable[[Any], Any]:
     A mapping becomes a callable that raises :class:`RefinementError` on a
     state it has no key for; a :class:`Refinement` gives its own state map.
 
+    Parameters
+    ----------
+    state_map : callable, Mapping or Refinement
+        The map from fine states to coarse ones.
+
+    Returns
+    -------
+    callable
+        ``f(fine_state) -> coarse_state``.
+
     Raises
     ------
     RefinementError
@@ -243,7 +253,7 @@ def as_state_map(state_map: Any) -> Callable[[Any], Any]:
         return _Table(state_map)
     if callable(state_map):
         return state_map
-    raise RefinementError(
+    raise RefinementTypeError(
         f"a state map must be a callable, a mapping or a Refinement, got {state_map!r}"
     )
 
@@ -261,7 +271,7 @@ def _apply(f: Callable[[Any], Any], s: Any) -> Any:
     try:
         hash(x)
     except TypeError as err:
-        raise RefinementError(
+        raise RefinementTypeError(
             f"state {s!r} maps to {x!r}, which is not hashable and so cannot be a state"
         ) from err
     return x
@@ -330,7 +340,7 @@ def violations(fine: nx.MultiDiGraph, coarse: nx.MultiDiGraph, state_map: Any) -
     return found
 
 
-def _world_repr(G: nx.MultiDiGraph) -> str:
+def world_repr(G: nx.MultiDiGraph) -> str:
     """``lts.from_transitions(...)`` for a small world, a summary for a large one."""
     m = G.number_of_edges()
     if m > SHOWN_TRANSITIONS:
@@ -368,6 +378,12 @@ class Refinement:
         ``check=False`` the map is trusted, as for refinements that hold by
         construction (:func:`quotient`, :func:`compose`).
 
+    Attributes
+    ----------
+    fine, coarse : networkx.MultiDiGraph
+    state_map : callable or mapping
+        The map as given.
+
     Raises
     ------
     RefinementError
@@ -375,12 +391,6 @@ class Refinement:
         ``violations`` lists every uncovered coarse state and every fine
         transition without an image (and every fine state without an image
         in the coarse world).
-
-    Attributes
-    ----------
-    fine, coarse : networkx.MultiDiGraph
-    state_map : callable or mapping
-        The map as given.
 
     Examples
     --------
@@ -420,7 +430,7 @@ class Refinement:
         self._table: dict[Any, Any] | None = None
         self._fibres: dict[Any, frozenset[Any]] | None = None
         if not isinstance(check, bool):
-            raise RefinementError(f"check={check!r} must be a bool")
+            raise RefinementTypeError(f"check={check!r} must be a bool")
         if check:
             found = violations(fine, coarse, self._f)
             if found:
@@ -506,7 +516,7 @@ class Refinement:
         try:
             u, a, v = t
         except (TypeError, ValueError) as err:
-            raise RefinementError(f"{t!r} is not a (source, action, target) triple") from err
+            raise RefinementTypeError(f"{t!r} is not a (source, action, target) triple") from err
         if u not in self.fine or not self.fine.has_edge(u, v, key=a):
             raise RefinementError(f"{t!r} is not a transition of the fine world")
         return (self(u), a, self(v))
@@ -543,9 +553,7 @@ class Refinement:
         return sorted(found, key=repr)
 
     def __repr__(self) -> str:
-        return (
-            f"Refinement({_world_repr(self.fine)}, {_world_repr(self.coarse)}, {self.state_map!r})"
-        )
+        return f"Refinement({world_repr(self.fine)}, {world_repr(self.coarse)}, {self.state_map!r})"
 
     def _repr_pretty_(self, printer: Any, cycle: bool) -> None:
         # Hypothesis prints falsifying examples with its pretty printer.
@@ -554,6 +562,16 @@ class Refinement:
 
 def identity(G: nx.MultiDiGraph) -> Refinement:
     """The identity refinement of ``G`` (law 1: ``id*(R) = R``).
+
+    Parameters
+    ----------
+    G : networkx.MultiDiGraph
+        The world, both fine and coarse.
+
+    Returns
+    -------
+    Refinement
+        ``G → G`` with every state mapped to itself.
 
     Examples
     --------
@@ -607,11 +625,11 @@ def compose(q: Any, p: Any, *, check: bool = False) -> Any:
         if not _same_world(p.coarse, q.fine):
             raise RefinementError(
                 "cannot compose: the coarse world of p, "
-                f"{_world_repr(p.coarse)}, is not the fine world of q, {_world_repr(q.fine)}"
+                f"{world_repr(p.coarse)}, is not the fine world of q, {world_repr(q.fine)}"
             )
         return Refinement(p.fine, q.coarse, Composite(q._f, p._f), check=check)
     if isinstance(q, Refinement) or isinstance(p, Refinement):
-        raise RefinementError(
+        raise RefinementTypeError(
             "compose needs two refinements or two state maps, got "
             f"{type(q).__name__} and {type(p).__name__}"
         )
@@ -688,6 +706,11 @@ def path_refinement(p: Refinement, max_length: int, *, check: bool = False) -> R
     check : bool, keyword-only
         Verify the result (it is a refinement by law 8, which the tests check).
 
+    Returns
+    -------
+    Refinement
+        From ``Path W'`` to ``Path W`` (both closures up to ``max_length``).
+
     Raises
     ------
     RefinementError
@@ -708,7 +731,7 @@ def path_refinement(p: Refinement, max_length: int, *, check: bool = False) -> R
     ((0,), Path(('a', 'b')), (0,))
     """
     if not isinstance(p, Refinement):
-        raise RefinementError(f"path_refinement needs a Refinement, got {p!r}")
+        raise RefinementTypeError(f"path_refinement needs a Refinement, got {p!r}")
     return Refinement(
         lts.path_closure(p.fine, max_length),
         lts.path_closure(p.coarse, max_length),

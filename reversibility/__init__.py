@@ -12,10 +12,11 @@ Examples
 """
 
 from lts.errors import ReversibilityError
-from reversibility.check import CheckReport, IrreversibleError, assert_reversible, check
-from reversibility.classify import classify, classify_reference
+from reversibility.checking import CheckReport, IrreversibleError, assert_reversible, check
+from reversibility.classification import classify, classify_reference, is_reversible
+from reversibility.definition import Definition
 from reversibility.empirical import ReversibilityLearner, compare, empirical_world
-from reversibility.errors import OptionError
+from reversibility.errors import ModelError, OptionError, SearchBudgetExceeded
 from reversibility.holding import (
     Reversibility,
     as_reversibility,
@@ -25,7 +26,7 @@ from reversibility.holding import (
     holds_weakly,
 )
 from reversibility.model import ModelBase, ReversibilityModel, Rule, Shift
-from reversibility.pairs import candidate_reverses, is_reversible
+from reversibility.pairs import candidate_reverses
 from reversibility.plans import PlanReport, PlanStep, check_plan
 from reversibility.probability import (
     expected_return_time,
@@ -35,7 +36,6 @@ from reversibility.probability import (
 from reversibility.returns import Strategy, classify_strategies, return_strategy
 from reversibility.reversals import (
     ConformantResult,
-    SearchBudgetExceeded,
     classify_sequences,
     conformant_reversal,
     shortest_reversal,
@@ -44,8 +44,10 @@ from reversibility.reversals import (
 __all__ = [
     "CheckReport",
     "ConformantResult",
+    "Definition",
     "IrreversibleError",
     "ModelBase",
+    "ModelError",
     "OptionError",
     "PlanReport",
     "PlanStep",

@@ -18,7 +18,9 @@ import networkx as nx
 
 import lts
 from lts.examples import EXAMPLES
-from reversibility.check import add_check_options, run_check, system_worlds
+from reversibility.checking import add_check_options, run_check, system_worlds
+from reversibility.definition import GUARANTEES, PAIRS
+from reversibility.kinds import REVERSES
 
 __all__ = ["build_parser", "main"]
 
@@ -79,11 +81,9 @@ def build_parser(*, with_robot: bool = True) -> argparse.ArgumentParser:
         help="a world shipped with the package (repeatable); the default "
         "when no file is given is 'door'",
     )
-    check.add_argument("--pair", choices=("strong", "weak"), default="strong")
-    check.add_argument("--hold", choices=("strong", "weak", "strong-cyclic"), default="strong")
-    check.add_argument(
-        "--reverses", choices=("actions", "sequences", "strategies"), default="actions"
-    )
+    check.add_argument("--pair", choices=PAIRS, default="strong")
+    check.add_argument("--hold", choices=GUARANTEES, default="strong")
+    check.add_argument("--reverses", choices=REVERSES, default="actions")
     check.add_argument(
         "--max-length",
         type=int,

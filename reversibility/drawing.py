@@ -19,7 +19,7 @@ from typing import Any
 import networkx as nx
 
 import lts
-from reversibility.check import CheckReport, check
+from reversibility.checking import CheckReport, check
 
 __all__ = ["MAX_PNG_STATES", "draw_png", "picture_graph", "to_dot", "write_dot"]
 

@@ -16,6 +16,7 @@ labels a transition is one action (see :func:`post`).
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable, Hashable
 from typing import Any, NamedTuple
 
@@ -23,7 +24,8 @@ import networkx as nx
 
 import lts
 from lts.metrics import discrete
-from reversibility.errors import check_option, check_tolerance
+from reversibility.definition import STRENGTHS
+from reversibility.errors import ModelError, check_option, check_tolerance
 
 __all__ = [
     "STRENGTHS",
@@ -34,11 +36,10 @@ __all__ = [
     "holds",
     "holds_strongly",
     "holds_weakly",
-    "post",
+    "post_action",
 ]
 
 Metric = Callable[[Any, Any], float]
-STRENGTHS = ("strong", "weak")
 
 
 class Reversibility(NamedTuple):
@@ -74,9 +75,19 @@ def as_reversibility(r: Any) -> Reversibility:
     Accepts a :class:`Reversibility`, a 4-tuple ``(s, a, s', ā)`` or the
     paper's notation ``((s, a), (s', ā))``.
 
+    Parameters
+    ----------
+    r : Reversibility or tuple
+        The claim, in one of the three forms.
+
+    Returns
+    -------
+    Reversibility
+        ``r`` itself if it is one, else a new one.
+
     Raises
     ------
-    LtsError
+    ModelError
         If ``r`` has neither form.
 
     Examples
@@ -86,7 +97,7 @@ def as_reversibility(r: Any) -> Reversibility:
     >>> as_reversibility(("s", "a"))
     Traceback (most recent call last):
     ...
-    lts.errors.LtsError: ('s', 'a') is not a reversibility: expected (s, a, s', ā) or ...
+    reversibility.errors.ModelError: ('s', 'a') is not a reversibility: ...
     """
     if isinstance(r, Reversibility):
         return r
@@ -98,10 +109,10 @@ def as_reversibility(r: Any) -> Reversibility:
         and all(isinstance(half, tuple) and len(half) == 2 for half in r)
     ):
         return Reversibility.from_pairs(r)
-    raise lts.LtsError(f"{r!r} is not a reversibility: expected (s, a, s', ā) or ((s, a), (s', ā))")
+    raise ModelError(f"{r!r} is not a reversibility: expected (s, a, s', ā) or ((s, a), (s', ā))")
 
 
-def post(G: nx.MultiDiGraph, x: Any, a: Any) -> set[Any]:
+def post_action(G: nx.MultiDiGraph, x: Any, a: Any) -> set[Any]:
     """``post(x, a)``, where a label of the world at ``x`` is one action, even a :class:`lts.Path`.
 
     In the path world (:func:`lts.path_closure`) the labels themselves are
@@ -119,8 +130,10 @@ def post(G: nx.MultiDiGraph, x: Any, a: Any) -> set[Any]:
     --------
     >>> G = lts.from_transitions([(0, "a", 1), (1, "b", 2)])
     >>> P = lts.path_closure(G, 2)
-    >>> post(P, 0, lts.Path("ab")), lts.post(P, 0, lts.Path("ab")), post(G, 0, lts.Path("ab"))
-    ({2}, set(), {2})
+    >>> post_action(P, 0, lts.Path("ab")), lts.post(P, 0, lts.Path("ab"))
+    ({2}, set())
+    >>> post_action(G, 0, lts.Path("ab"))
+    {2}
     """
     if isinstance(a, lts.Path) and isinstance(G, nx.MultiDiGraph):
         try:
@@ -147,6 +160,22 @@ def forward_outcomes(
     ``s'`` is an outcome and empty otherwise; with ``ε' = inf`` it is all
     of ``post(s, a)`` (the target is ignored).
 
+    Parameters
+    ----------
+    G : networkx.MultiDiGraph
+        The world.
+    r : Reversibility
+        The claim; its source, action and target are used.
+    metric : callable, optional
+        ``d(x, y)``; default :data:`lts.metrics.discrete`.
+    eps_prime : float
+        Which forward outcomes count as ``r.target``.
+
+    Returns
+    -------
+    set
+        The outcomes ``x`` of ``(r.source, r.action)`` with ``d(x, r.target) ≤ ε'``.
+
     Raises
     ------
     LtsError
@@ -165,7 +194,7 @@ def forward_outcomes(
     r = as_reversibility(r)
     d = _metric(metric)
     ep = check_tolerance("eps_prime", eps_prime)
-    return {x for x in post(G, r.source, r.action) if d(x, r.target) <= ep}
+    return {x for x in post_action(G, r.source, r.action) if d(x, r.target) <= ep}
 
 
 def holds_weakly(
@@ -179,8 +208,31 @@ def holds_weakly(
     """Whether ``r`` holds weakly in ``G``: some counted outcome has some return within ``ε``.
 
     ``∃ x ∈ X, ∃ y ∈ post(x, ā): d(y, s) ≤ ε`` with
-    ``X = {x ∈ post(s, a) | d(x, s') ≤ ε'}`` (SPEC §2.3). Parameters,
-    returns and errors are those of :func:`holds`.
+    ``X = {x ∈ post(s, a) | d(x, s') ≤ ε'}`` (SPEC §2.3). Errors are
+    those of :func:`holds`.
+
+    Parameters
+    ----------
+    G : networkx.MultiDiGraph
+        The world.
+    r : Reversibility
+        The claim ``((s, a), (s', ā))``, in any form :func:`as_reversibility` accepts.
+    metric : callable, optional
+        ``d(x, y)``; default :data:`lts.metrics.discrete`.
+    eps : float
+        How close to ``s`` a return must land (closed ball).
+    eps_prime : float
+        Which forward outcomes count as ``s'``.
+
+    Returns
+    -------
+    bool
+        Whether ``r`` holds weakly in ``G``.
+
+    See Also
+    --------
+    holds : Either strength, by name.
+    holds_strongly : The other strength.
 
     Examples
     --------
@@ -197,7 +249,7 @@ def holds_weakly(
     return any(
         d(y, s) <= e
         for x in forward_outcomes(G, r, metric=d, eps_prime=eps_prime)
-        for y in post(G, x, r.reverse)
+        for y in post_action(G, x, r.reverse)
     )
 
 
@@ -212,8 +264,31 @@ def holds_strongly(
     """Whether ``r`` holds strongly: every counted outcome, and one at least, returns surely.
 
     ``X ≠ ∅`` and every ``x ∈ X`` has ``post(x, ā) ≠ ∅`` and
-    ``d(y, s) ≤ ε`` for every ``y ∈ post(x, ā)`` (SPEC §2.3). Parameters,
-    returns and errors are those of :func:`holds`.
+    ``d(y, s) ≤ ε`` for every ``y ∈ post(x, ā)`` (SPEC §2.3). Errors are
+    those of :func:`holds`.
+
+    Parameters
+    ----------
+    G : networkx.MultiDiGraph
+        The world.
+    r : Reversibility
+        The claim ``((s, a), (s', ā))``, in any form :func:`as_reversibility` accepts.
+    metric : callable, optional
+        ``d(x, y)``; default :data:`lts.metrics.discrete`.
+    eps : float
+        How close to ``s`` a return must land (closed ball).
+    eps_prime : float
+        Which forward outcomes count as ``s'``.
+
+    Returns
+    -------
+    bool
+        Whether ``r`` holds strongly in ``G``.
+
+    See Also
+    --------
+    holds : Either strength, by name.
+    holds_weakly : The other strength.
 
     Examples
     --------
@@ -231,7 +306,7 @@ def holds_strongly(
         return False
     s = r.source
     for x in X:
-        ys = post(G, x, r.reverse)
+        ys = post_action(G, x, r.reverse)
         # "every y has d(y, s) ≤ ε", not "no y has d(y, s) > ε": the two
         # differ on a NaN distance (inf - inf under Manhattan), which must fail.
         if not ys or not all(d(y, s) <= e for y in ys):
@@ -270,6 +345,8 @@ def holds(
     Returns
     -------
     bool
+        Whether ``r`` holds with the given strength and tolerances.
+
 
     Raises
     ------
@@ -278,6 +355,11 @@ def holds(
         reversibility, or the metric cannot compare two states.
     OptionError
         On an unknown ``strength`` or a negative tolerance.
+
+    See Also
+    --------
+    is_reversible : Whether some reversibility of a pair holds, for each outcome.
+    classify : Every enabled pair at once.
 
     Notes
     -----
@@ -312,3 +394,15 @@ def holds(
     if strength == "strong":
         return holds_strongly(G, r, metric=metric, eps=eps, eps_prime=eps_prime)
     return holds_weakly(G, r, metric=metric, eps=eps, eps_prime=eps_prime)
+
+
+def __getattr__(name: str) -> Any:
+    # Deprecated aliases, kept for one release.
+    if name == "post":
+        warnings.warn(
+            "reversibility.holding.post is renamed post_action (lts.post is the world's own post)",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return post_action
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -42,7 +42,7 @@ import networkx as nx
 import numpy as np
 import numpy.typing as npt
 
-from reversibility.classify import classify
+from reversibility.classification import classify
 from reversibility.empirical import ReversibilityLearner
 from reversibility.errors import check_option
 

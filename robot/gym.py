@@ -193,7 +193,9 @@ class KheperaEnv(gymnasium.Env[npt.NDArray[np.int64], np.int64]):
         if self.render_mode is None:
             gymnasium.logger.warn("render() called without a render_mode; nothing drawn")
             return None
-        return draw(self.arena, None if self.robot is None else self.robot.pose(), self.robot)
+        return render_frame(
+            self.arena, None if self.robot is None else self.robot.pose(), self.robot
+        )
 
     def close(self) -> None:
         """Release the simulator."""
@@ -214,14 +216,14 @@ def _inside(px: npt.NDArray[np.float64], py: npt.NDArray[np.float64], poly: Any)
     return inside
 
 
-def draw(
+def render_frame(
     arena: Any, pose: tuple[float, float, float] | None, sim: Any = None, *, scale: float = 1.0
 ) -> npt.NDArray[np.uint8]:
     """A numpy raster of ``arena`` with the robot at ``pose``: ``scale`` pixels per mm.
 
     Examples
     --------
-    >>> frame = draw(experiment_arena("I"), (100.0, 75.0, 0.0))
+    >>> frame = render_frame(experiment_arena("I"), (100.0, 75.0, 0.0))
     >>> frame.shape, frame.dtype.name
     ((170, 220, 3), 'uint8')
     """

@@ -76,6 +76,7 @@ def _read(**options: Any) -> Any:
 
 # Public callables that take no value that could be bad, with the reason.
 NO_BAD_VALUES = {
+    "lts.compiled.Pairs": "a named tuple of arrays that CompiledLTS.pairs() builds",
     "lts.examples.door": "takes no parameters",
     "lts.examples.slippery_ledge": "takes no parameters",
     "lts.compiled.CompiledLTS.pairs": "takes no parameters",
@@ -89,9 +90,7 @@ NO_BAD_VALUES = {
 
 # Public callables known to accept bad values, each with the strict xfail test
 # that fails once they are fixed (and then moves into CASES).
-KNOWN_GAPS = {
-    "lts.compiled.CompiledLTS": "test_the_constructor_validates",
-}
+KNOWN_GAPS: dict[str, str] = {}
 
 # name -> list of (description, call, kind)
 CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
@@ -284,6 +283,15 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
         ("string budget", lambda: lts.loops(G, 0, max_length=1, budget="x"), TYPE),
         ("two self-loops, 10**6", lambda: lts.loops(TWO_LOOPS, 0, max_length=10**6), BUDGET),
     ],
+    "lts.compiled.CompiledLTS": [
+        (
+            "index beyond int32",
+            lambda: CompiledLTS([0, 1], ["a"], np.array([2**32]), [0], [1]),
+            VALUE,
+        ),
+        ("float index", lambda: CompiledLTS([0, 1], ["a"], [0.5], [0], [1]), TYPE),
+        ("negative action", lambda: CompiledLTS([0, 1], ["a"], [0], [-1], [1]), VALUE),
+    ],
     "lts.exploration.explore": [
         ("successors not callable", lambda: lts.explore(0, 5), TYPE),
         ("key not callable", lambda: lts.explore(0, lambda x: [], key=3), TYPE),
@@ -404,14 +412,11 @@ def test_misuse_raises_the_projects_error(call: Callable[[], Any], kind: str) ->
     assert str(err), "the message says what was expected"
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="CompiledLTS.__init__ casts to int32 without checking the values; it belongs "
-    "to the rewrite of compile() on another branch (use CompiledLTS.from_arrays)",
-)
 def test_the_constructor_validates() -> None:
-    with pytest.raises(lts.ReversibilityError):
+    with pytest.raises(lts.LtsError, match="4294967296"):
         CompiledLTS([0, 1], ["a"], np.array([2**32]), np.array([0]), np.array([1]))
+    with pytest.raises(lts.LtsTypeError):
+        CompiledLTS([0, 1], ["a"], np.array([0.5]), np.array([0]), np.array([1]))
 
 
 def test_the_strategies_still_draw() -> None:

@@ -16,7 +16,7 @@ import lts
 import reversibility as rv
 from lts.examples import door, pushing_corridor, slippery_ledge, sokoban
 from lts.strategies import worlds
-from reversibility.check import EXIT_IRREVERSIBLE, initial_states
+from reversibility.checking import EXIT_IRREVERSIBLE, initial_states
 from reversibility.cli import EXIT_OK, main
 from reversibility.examples import counter, lava_grid, migrations, sliding_puzzle
 

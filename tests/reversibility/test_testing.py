@@ -211,7 +211,7 @@ class TestSemantics:
 
 def test_import_reversibility_does_not_load_hypothesis() -> None:
     code = (
-        "import sys, reversibility, lts; import reversibility.check, reversibility.examples; "
+        "import sys, reversibility, lts; import reversibility.checking, reversibility.examples; "
         "print(sorted(m for m in ('hypothesis', 'matplotlib', 'pydot') if m in sys.modules))"
     )
     result = subprocess.run(

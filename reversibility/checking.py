@@ -24,8 +24,9 @@ import networkx as nx
 
 import lts
 from lts.errors import ReversibilityError
-from reversibility.classify import classify
+from reversibility.classification import classify
 from reversibility.holding import Metric
+from reversibility.kinds import kind_of
 from reversibility.model import ModelBase
 
 __all__ = [
@@ -318,7 +319,7 @@ def _one_step(reverses: Any, G: nx.MultiDiGraph, s: Any, a: Any, outcomes: set[A
         return not any(
             isinstance(b, lts.Path) for t in outcomes for b in reverses.reverses_for(s, a, t)
         )
-    return bool(reverses == "actions")
+    return kind_of(reverses).reach == "step"
 
 
 def _monotone(reverses: Any, hold: str, one_step: bool) -> bool:
@@ -337,8 +338,8 @@ def check(
     metric: Metric | None = None,
     eps: float = 0.0,
     eps_prime: float = 0.0,
-    initial: Any = None,
     max_length: int | None = None,
+    initial: Any = None,
 ) -> CheckReport:
     """Classify the pairs reachable from the initial states, with shortest witnesses.
 
@@ -484,8 +485,18 @@ strong holding, reverses=actions)
 def assert_reversible(G: nx.MultiDiGraph, **options: Any) -> CheckReport:
     """Fail with :class:`IrreversibleError` if a reachable pair of ``G`` is irreversible.
 
-    Takes the options of :func:`check`; returns the report when nothing is
-    irreversible (unknown pairs do not fail: see the report for them).
+    Parameters
+    ----------
+    G : networkx.MultiDiGraph
+        The world, as for :func:`check`.
+    **options
+        The options of :func:`check` (``reverses``, ``pair``, ``hold``, ...).
+
+    Returns
+    -------
+    CheckReport
+        The report, when nothing reachable is irreversible (unknown pairs do
+        not fail: see the report for them).
 
     Raises
     ------
@@ -500,7 +511,7 @@ def assert_reversible(G: nx.MultiDiGraph, **options: Any) -> CheckReport:
     >>> rv.assert_reversible(door())
     Traceback (most recent call last):
     ...
-    reversibility.check.IrreversibleError: 3 states, ... 1 irreversible ...
+    reversibility.checking.IrreversibleError: 3 states, ... 1 irreversible ...
       irreversible: state 'closed', action 'break'; a shortest trace (length 1):
     ...
     >>> rv.assert_reversible(lts.from_transitions([(0, "a", 1), (1, "b", 0)]))
