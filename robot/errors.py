@@ -9,7 +9,15 @@ from __future__ import annotations
 
 from lts.errors import ReversibilityError
 
-__all__ = ["ArenaError", "ProtocolError", "ProtocolTimeout", "RobotError", "SimulationError"]
+__all__ = [
+    "ArenaError",
+    "EngineError",
+    "ProtocolError",
+    "ProtocolTimeout",
+    "RobotError",
+    "SimulationError",
+    "SweepError",
+]
 
 
 class RobotError(ReversibilityError):
@@ -88,4 +96,25 @@ class ProtocolTimeout(ProtocolError, TimeoutError):
     >>> err = ProtocolTimeout("no reply to 'H' within 0.5 s", received=b"h,1")
     >>> isinstance(err, ProtocolError), isinstance(err, TimeoutError)
     (True, True)
+    """
+
+
+class EngineError(RobotError, ValueError):
+    """A batch of runs that cannot be run: a bad scheduler, a dead worker (:mod:`robot.engine`).
+
+    Examples
+    --------
+    >>> issubclass(EngineError, ValueError)
+    True
+    """
+
+
+class SweepError(EngineError):
+    """A sweep that is not well described, or that cannot be run (:mod:`robot.sweep`).
+
+    Examples
+    --------
+    >>> from lts.errors import ReversibilityError
+    >>> issubclass(SweepError, ReversibilityError)
+    True
     """

@@ -382,9 +382,9 @@ class TestResume:
 
     def test_two_sweeps_cannot_write_one_folder(self, tmp_path: Path, probe: Any) -> None:
         config = small_config(seeds=[0])
-        header = sweep._header(config)
+        header = sweep.results.header(config)
         with (
-            sweep._ResultsFile(tmp_path / "results.csv", header),
+            sweep.results.ResultsFile(tmp_path / "results.csv", header),
             pytest.raises(SweepError, match="another sweep is writing to"),
         ):
             run_sweep(config, out=tmp_path, run=probe.metrics, scheduler="synchronous")

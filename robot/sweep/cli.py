@@ -1,0 +1,98 @@
+"""The ``sweep`` subcommand of the ``reversibility`` command line.
+
+Responsibility: the subcommand's arguments and its printed report; the work
+is :func:`robot.sweep.run.run_sweep`'s.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from typing import Any
+
+from robot.engine import INSTALL_HINT, LOCAL_CLUSTER, SYNCHRONOUS
+from robot.sweep.results import cell
+from robot.sweep.run import run_sweep
+
+__all__ = ["register"]
+
+
+def _format(x: float) -> str:
+    return "nan" if math.isnan(x) else f"{x:.4g}"
+
+
+def _cli(args: argparse.Namespace) -> int:
+    result = run_sweep(
+        args.config,
+        out=args.out,
+        scheduler=args.scheduler,
+        workers=args.workers,
+        retry_failed=args.retry_failed,
+        plot=not args.no_plot,
+        progress=True,
+    )
+    print(
+        f"sweep: {result.total} runs; {result.skipped} recorded before, "
+        f"{result.ran} ran now, {result.failed} failed"
+    )
+    for row in result.rows[: args.show]:
+        point = ", ".join(f"{k}={cell(v)}" for k, v in row.point) or "(no grid)"
+        print(
+            f"  {point}: {row.metric} = {_format(row.mean)} "
+            f"[{_format(row.ci_low)}, {_format(row.ci_high)}] (n={row.n})"
+        )
+    if len(result.rows) > args.show:
+        print(f"  ... {len(result.rows) - args.show} more lines in {result.summary}")
+    print(f"results: {result.results}")
+    print(f"summary: {result.summary}")
+    if result.plot is not None:
+        print(f"plot: {result.plot}")
+    if result.failed:
+        print(
+            f"reversibility sweep: {result.failed} runs failed; their errors are in the "
+            f"'error' column of {result.results}; --retry-failed runs them again",
+            file=sys.stderr,
+        )
+        return 1
+    return 0
+
+
+def register(sub: Any) -> None:
+    """Add the ``sweep`` subcommand to the ``reversibility`` command's subparsers.
+
+    Examples
+    --------
+    >>> parser = argparse.ArgumentParser(prog="reversibility")
+    >>> register(parser.add_subparsers(dest="command"))
+    >>> args = parser.parse_args(["sweep", "s.toml", "--scheduler", "local-cluster"])
+    >>> args.config, args.scheduler, args.workers
+    ('s.toml', 'local-cluster', None)
+    """
+    parser = sub.add_parser(
+        "sweep",
+        help="run a grid of parameters × seeds, on local processes or on Dask",
+        description="Run every combination of a TOML file's [grid] with its seeds; "
+        "append one row per run to OUT/results.csv as it arrives (a rerun skips "
+        "what is recorded), then write OUT/summary.csv (mean and 95% CI per grid "
+        "point and metric) and OUT/sensitivity.png.",
+    )
+    parser.add_argument("config", metavar="CONFIG", help="the sweep, a TOML file")
+    parser.add_argument(
+        "--out", default=None, help="output folder (default: the config's [sweep] out)"
+    )
+    parser.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="run on a Dask cluster: a scheduler address such as tcp://host:8786, or "
+        f"'{LOCAL_CLUSTER}' to start one on this machine (needs {INSTALL_HINT}); "
+        f"'{SYNCHRONOUS}' runs in this process; default: local processes",
+    )
+    parser.add_argument("--workers", type=int, default=None, help="runs at a time (default: CPUs)")
+    parser.add_argument(
+        "--retry-failed", action="store_true", help="run again the runs recorded as failed"
+    )
+    parser.add_argument("--no-plot", action="store_true", help="skip sensitivity.png")
+    parser.add_argument("--show", type=int, default=20, help="summary lines to print")
+    parser.set_defaults(func=_cli)

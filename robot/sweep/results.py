@@ -1,0 +1,161 @@
+"""``results.csv``: one row per finished run, appended as it arrives, read back for resuming.
+
+Responsibility: the results file's format — writing a row, repairing a row
+cut short by a kill, reading the rows back exactly as written.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import logging
+import os
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import IO, Any
+
+from robot.errors import SweepError
+from robot.sweep.config import ID_COLUMNS, TAIL_COLUMNS, SweepConfig, canonical
+from robot.sweep.runs import SweepRun
+
+__all__ = ["read_results"]
+
+logger = logging.getLogger("robot.sweep")
+
+
+def cell(value: Any) -> str:
+    if isinstance(value, str):
+        return value
+    if isinstance(value, bool) or value is None or not isinstance(value, (int, float)):
+        return canonical(value)
+    return repr(value)
+
+
+def header(config: SweepConfig) -> list[str]:
+    return [
+        *ID_COLUMNS,
+        *config.grid,
+        *config.base,
+        *config.metrics,
+        *TAIL_COLUMNS,
+    ]
+
+
+def read_results(path: str | os.PathLike[str]) -> list[dict[str, str]]:
+    """The rows of a sweep's ``results.csv``, as strings, in the order written.
+
+    A run that was retried has several rows; the last one counts. A last row
+    cut short by a kill is left out.
+
+    Examples
+    --------
+    >>> from robot.sweep import *
+    >>> import pathlib, tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp, "results.csv")
+    ...     _ = path.write_text("key,status\\nab,ok\\ncd,err")
+    ...     read_results(path)
+    [{'key': 'ab', 'status': 'ok'}]
+    """
+    records, _ = _records(Path(path))
+    if not records:
+        return []
+    header, *rows = records
+    return [dict(zip(header, row, strict=False)) for row in rows]
+
+
+def _records(path: Path) -> tuple[list[list[str]], bool]:
+    """The complete CSV records of ``path``, and whether the file ends with one.
+
+    Records are split by the csv module alone, on the ``\\n`` the writer ends
+    them with: values holding ``\\r``, ``\\x0c``, ``\\x1e``, ``\\x85`` or
+    ``\\u2028`` (line breaks to :meth:`str.splitlines`) stay inside their row.
+    """
+    if not path.exists():
+        return [], True
+    with path.open(newline="", encoding="utf-8") as f:
+        text = f.read()
+    records: list[list[str]] = []
+    try:
+        records.extend(csv.reader(io.StringIO(text, newline=""), strict=True))
+    except csv.Error:  # cut inside a quoted value: that record is left out
+        return records, False
+    if text and not text.endswith("\n"):  # cut short: the last record is incomplete
+        records.pop()
+        return records, False
+    return records, True
+
+
+def latest_rows(rows: Iterable[Mapping[str, str]]) -> dict[str, Mapping[str, str]]:
+    return {row["key"]: row for row in rows}
+
+
+class ResultsFile:
+    """``results.csv`` opened for appending: header once, one flushed row per run."""
+
+    def __init__(self, path: Path, header: list[str]) -> None:
+        self.path = path
+        self.header = header
+        path.parent.mkdir(parents=True, exist_ok=True)
+        self._file: IO[str] = path.open("a+", newline="", encoding="utf-8")
+        try:
+            self._lock()
+            self._repair()
+            self._file.seek(0)
+            first = self._file.readline()
+            self._file.seek(0, os.SEEK_END)
+            self._writer = csv.writer(self._file, lineterminator="\n")
+            if not first:
+                self._writer.writerow(header)
+                self._file.flush()
+            else:
+                found = next(csv.reader(io.StringIO(first, newline="")))
+                if found != header:
+                    raise SweepError(
+                        f"{path} has the columns {found}, but this sweep writes {header}; "
+                        "use another output folder for a sweep with other parameters or metrics"
+                    )
+        except BaseException:
+            self._file.close()
+            raise
+
+    def _lock(self) -> None:
+        try:
+            import fcntl
+        except ImportError:  # pragma: no cover - not POSIX: no guard against two writers
+            return
+        try:
+            fcntl.flock(self._file.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as err:
+            raise SweepError(f"another sweep is writing to {self.path}") from err
+
+    def _repair(self) -> None:
+        # A kill can cut the last row short; drop it so that it is run again.
+        # The complete records are written back as the writer wrote them.
+        records, complete = _records(self.path)
+        if complete:
+            return
+        logger.warning("%s: dropping an incomplete last row", self.path)
+        self._file.seek(0)
+        self._file.truncate(0)
+        csv.writer(self._file, lineterminator="\n").writerows(records)
+        self._file.flush()
+
+    def write(self, run: SweepRun, record: Mapping[str, Any]) -> None:
+        values: dict[str, Any] = {"key": run.key, "status": record["status"], "seed": run.seed}
+        values.update({k: cell(v) for k, v in run.point})
+        values.update({k: cell(run.params[k]) for k in self.header if k in run.params})
+        values.update({k: repr(v) for k, v in record.get("metrics", {}).items()})
+        values["elapsed_s"] = repr(record.get("elapsed_s", 0.0))
+        values["error"] = record.get("error", "")
+        self._writer.writerow([values.get(column, "") for column in self.header])
+        self._file.flush()
+
+    def close(self) -> None:
+        self._file.close()
+
+    def __enter__(self) -> ResultsFile:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
