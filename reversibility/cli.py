@@ -1,17 +1,16 @@
-"""The ``reversibility`` command line (SPEC §4).
+"""The ``check`` subcommand of the ``reversibility`` command line (SPEC §4).
 
-``check`` is formal and imports nothing of :mod:`robot`; the robot's
-subcommands are registered lazily by :func:`_robot_commands`, so that
-``reversibility check`` never loads pymunk or pyserial.
+Responsibility: the formal subcommand's arguments and its report. The
+command itself — the parser, the other subcommands and the handling of every
+error — is :mod:`reversibility_cli`'s, the module above the four packages;
+this one only registers ``check`` (:func:`register`) and imports nothing
+above :mod:`reversibility`.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
-import importlib.util
-import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from typing import Any
 
 import networkx as nx
@@ -19,11 +18,9 @@ import networkx as nx
 import lts
 from lts.examples import EXAMPLES
 from reversibility.classify import classify
+from reversibility.errors import OptionError
 
-__all__ = ["build_parser", "main"]
-
-#: Exit codes: success, an error in the input or the run, bad arguments (argparse's).
-EXIT_OK, EXIT_ERROR, EXIT_USAGE = 0, 1, 2
+__all__ = ["register"]
 
 
 def _load_world(source: str) -> nx.MultiDiGraph:
@@ -38,7 +35,17 @@ def _load_world(source: str) -> nx.MultiDiGraph:
         raise lts.LtsError(f"{source}: {err}") from err
 
 
+def _check_flags(args: argparse.Namespace) -> None:
+    """Flag combinations ``classify`` refuses, said in flags."""
+    if args.hold == "strong-cyclic" and args.reverses != "strategies":
+        raise OptionError(
+            "--hold strong-cyclic needs --reverses strategies (a strong-cyclic return is a "
+            f"strategy), got --reverses {args.reverses}"
+        )
+
+
 def _check(args: argparse.Namespace) -> int:
+    _check_flags(args)
     worlds: list[tuple[str, nx.MultiDiGraph]] = []
     for name in args.example or ():
         worlds.append((f"example {name}", EXAMPLES[name]()))
@@ -62,24 +69,30 @@ def _check(args: argparse.Namespace) -> int:
             print(f"  irreversible: state {s!r}, action {a!r}")
         if len(bad) > args.show:
             print(f"  ... and {len(bad) - args.show} more (--show N to list more)")
-    return EXIT_OK
+    return 0
 
 
-#: Subcommands that are formal: they are parsed without importing :mod:`robot`.
-FORMAL_COMMANDS = ("check",)
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {value}")
+    return value
 
 
-def build_parser(*, with_robot: bool = True) -> argparse.ArgumentParser:
-    """The argument parser of the ``reversibility`` command.
+def register(sub: Any) -> None:
+    """Add the ``check`` subcommand to the ``reversibility`` command's subparsers.
 
-    With ``with_robot=False`` only the formal subcommands are registered, so
-    that nothing of :mod:`robot` (pyserial, pymunk) is imported.
+    Examples
+    --------
+    >>> parser = argparse.ArgumentParser(prog="reversibility")
+    >>> register(parser.add_subparsers(dest="command"))
+    >>> args = parser.parse_args(["check", "--example", "door", "--show", "3"])
+    >>> args.example, args.pair, args.show
+    (['door'], 'strong', 3)
     """
-    parser = argparse.ArgumentParser(
-        prog="reversibility",
-        description="Which actions can be undone, and how: reversibility models.",
-    )
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     check = sub.add_parser(
         "check",
         help="which actions of an LTS can be undone",
@@ -94,61 +107,32 @@ def build_parser(*, with_robot: bool = True) -> argparse.ArgumentParser:
         help="a world shipped with the package (repeatable); the default "
         "when no file is given is 'door'",
     )
-    check.add_argument("--pair", choices=("strong", "weak"), default="strong")
-    check.add_argument("--hold", choices=("strong", "weak", "strong-cyclic"), default="strong")
     check.add_argument(
-        "--reverses", choices=("actions", "sequences", "strategies"), default="actions"
+        "--pair", choices=("strong", "weak"), default="strong", help="(default: %(default)s)"
+    )
+    check.add_argument(
+        "--hold",
+        choices=("strong", "weak", "strong-cyclic"),
+        default="strong",
+        help="how a return must hold; strong-cyclic needs --reverses strategies "
+        "(default: %(default)s)",
+    )
+    check.add_argument(
+        "--reverses",
+        choices=("actions", "sequences", "strategies"),
+        default="actions",
+        help="what may undo an action (default: %(default)s)",
     )
     check.add_argument(
         "--max-length",
-        type=int,
+        type=_count,
         default=None,
-        help="bound on reverse sequences (reverses=sequences, hold=strong)",
+        help="bound on reverse sequences, with --reverses sequences (default: no bound)",
     )
-    check.add_argument("--show", type=int, default=20, help="irreversible pairs to list")
+    check.add_argument(
+        "--show",
+        type=_count,
+        default=20,
+        help="irreversible pairs to list, 0 for none (default: %(default)s)",
+    )
     check.set_defaults(func=_check)
-    if with_robot:
-        _robot_commands(sub)
-    return parser
-
-
-def _robot_commands(sub: Any) -> None:
-    """Register the robot subcommands if the robot's command module is installed."""
-    if importlib.util.find_spec("robot.sweep") is not None:  # `sweep`, light to import
-        importlib.import_module("robot.sweep").register(sub)
-    try:
-        spec = importlib.util.find_spec("robot.commands")
-    except (ImportError, ValueError):  # pragma: no cover
-        spec = None
-    if spec is None:
-        return
-    # robot.commands only imports the heavy modules inside its handlers.
-    module = importlib.import_module("robot.commands")
-    module.register(sub)
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit code.
-
-    Examples
-    --------
-    >>> main(["check", "--example", "door"])
-    example door: 3 states, 3 transitions, 3 enabled pairs; 2 reversible, 1 irreversible \
-(strong pairs, strong holding, reverses=actions)
-      irreversible: state 'closed', action 'break'
-    0
-    """
-    argv = list(sys.argv[1:] if argv is None else argv)
-    # A formal subcommand never loads the robot package (SPEC §3).
-    parser = build_parser(with_robot=not (argv and argv[0] in FORMAL_COMMANDS))
-    args = parser.parse_args(argv)
-    try:
-        code: int = args.func(args)
-    except lts.ReversibilityError as err:
-        print(f"reversibility {args.command}: error: {err}", file=sys.stderr)
-        return EXIT_ERROR
-    return code
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())

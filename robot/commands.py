@@ -5,9 +5,10 @@
 parsers; the handlers import the simulator, the serial driver and
 matplotlib when they run, so ``reversibility check`` stays light.
 
-Exit codes are those of :mod:`reversibility.cli`: 0 on success, 1 on an
-error in the input or the run (every :class:`~lts.errors.ReversibilityError`,
-with a message), 2 on bad arguments (argparse's).
+Responsibility: these subcommands' arguments and printed reports. Errors
+are raised as :class:`~robot.errors.RobotError` and reported, with the exit
+codes, by :mod:`reversibility_cli` in one place: 0 on success, 1 on an error
+in the input or the run, 2 on bad arguments (argparse's), 130 interrupted.
 """
 
 from __future__ import annotations
@@ -34,18 +35,32 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"a seed is a number >= 0, got {value}")
+    return value
+
+
 def _non_negative_float(text: str) -> float:
     try:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not value >= 0:
-        raise argparse.ArgumentTypeError(f"expected a non-negative number, got {value}")
+    if not (value >= 0 and value != float("inf")):
+        raise argparse.ArgumentTypeError(f"expected a finite number >= 0, got {value}")
     return value
 
 
 def _show_progress(args: argparse.Namespace) -> bool:
     return not args.no_progress and sys.stderr.isatty()
+
+
+def _resume_hint(args: argparse.Namespace) -> str:
+    return f"the finished runs are kept in {args.out}; run the same command again to resume"
 
 
 def _reproduce(args: argparse.Namespace) -> int:
@@ -58,11 +73,20 @@ def _reproduce(args: argparse.Namespace) -> int:
         plan = replace(plan, seeds=args.seeds)
     out = Path(args.out)
     try:
-        summary = reproduce(out, plan=plan, jobs=args.jobs, progress=_show_progress(args))
+        summary = reproduce(
+            out,
+            plan=plan,
+            jobs=args.jobs,
+            progress=not args.no_progress,
+            scheduler=args.scheduler,
+            started=getattr(args, "started", None),
+        )
     except OSError as err:
         raise RobotError(f"cannot write the reproduction into {str(out)!r}: {err}") from err
-    took = "" if summary["seconds"] is None else f" in {summary['seconds']:.0f} s"
-    print(f"reproduction ({plan.name}) written to {out}{took}")
+    print(
+        f"reproduction ({plan.name}) written to {out} in {summary['seconds']:.0f} s "
+        f"({summary['ran']} runs now, the others recorded before)"
+    )
     for e in summary["configs"]:
         acc, bal = e["accuracy_at"], e["balanced_accuracy_at"]
 
@@ -103,7 +127,7 @@ def _run(args: argparse.Namespace) -> int:
             raise RobotError(f"the serial driver is not available: {err}") from err
         try:
             robot = open_robot(args.robot)
-        except OSError as err:  # pyserial's SerialException is an OSError
+        except (OSError, ValueError) as err:  # SerialException; an unknown URL scheme
             raise RobotError(f"cannot open the robot at {args.robot!r}: {err}") from err
         where = args.robot
     else:
@@ -155,16 +179,43 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _plot(args: argparse.Namespace) -> int:
+    from robot.evaluation import LEARNING_PHASES
     from robot.logs import read_log
     from robot.plots import log_figure
 
     rows = read_log(args.log)
     if not rows:
         raise RobotError(f"log {args.log!r} has no rows to plot")
-    out = Path(args.out) if args.out else Path(args.log).with_suffix(".png")
-    log_figure(rows, out, title=os.path.basename(args.log))
+    if not any(r.phase in LEARNING_PHASES for r in rows):
+        phases = sorted({r.phase for r in rows})
+        raise RobotError(
+            f"log {args.log!r} holds no learning run (its phases: {', '.join(phases)}); "
+            "plot draws the learners' predictions, which a censoring walk does not log"
+        )
+    out = _figure_path(args.out, args.log)
+    try:
+        log_figure(rows, out, title=os.path.basename(args.log))
+    except OSError as err:
+        raise RobotError(f"cannot write the figure {str(out)!r}: {err.strerror or err}") from err
     print(f"figure of {len(rows)} actions written to {out}")
     return 0
+
+
+def _figure_path(out: str | None, log: str) -> Path:
+    """Where ``plot`` writes: ``--out`` (``.png`` added when it has no suffix), or LOG.png."""
+    if not out:
+        return Path(log).with_suffix(".png")
+    path = Path(out)
+    if not path.suffix:
+        return path.with_name(path.name + ".png")
+    from matplotlib.figure import Figure
+
+    kinds = Figure().canvas.get_supported_filetypes()
+    if path.suffix[1:].lower() not in kinds:
+        raise RobotError(
+            f"cannot write a figure as {path.suffix!r}; known formats: {', '.join(sorted(kinds))}"
+        )
+    return path
 
 
 def register(sub: Any) -> None:
@@ -183,40 +234,82 @@ def register(sub: Any) -> None:
         "reproduce",
         help="the paper's four experiments in the simulator (the main job)",
         description="Run arenas I and II x 1D and 2D actions for both learners and several "
-        "seeds in parallel processes, then the censoring comparison; write logs, figures, "
-        "summary.json and report.md into --out.",
+        "seeds, then the censoring comparison; write logs, figures, summary.json and "
+        "report.md into --out. Each finished run is recorded in OUT/runs.jsonl; run the "
+        "same command again after an interruption and it does only the missing runs.",
     )
     rep.add_argument("--out", default="reproduction", help="output folder (default: %(default)s)")
-    rep.add_argument("--quick", action="store_true", help="short runs, two seeds (about a minute)")
-    rep.add_argument("--jobs", type=_positive_int, default=2, help="worker processes (default 2)")
-    rep.add_argument("--seeds", type=_positive_int, default=None, help="seeds per configuration")
-    rep.add_argument("--no-progress", action="store_true", help="no progress bar")
-    rep.set_defaults(func=_reproduce)
+    rep.add_argument(
+        "--quick",
+        action="store_true",
+        help="short runs, two seeds, about a minute (default: the full plan, five seeds)",
+    )
+    rep.add_argument(
+        "--jobs",
+        type=_positive_int,
+        default=2,
+        help="worker processes, or local-cluster workers; 1 runs in this process "
+        "(default: %(default)s)",
+    )
+    rep.add_argument(
+        "--seeds",
+        type=_positive_int,
+        default=None,
+        help="seeds per configuration (default: 5, or 2 with --quick)",
+    )
+    rep.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="run on Dask: a scheduler address such as tcp://host:8786, or "
+        "'local-cluster' to start one here (default: local processes)",
+    )
+    rep.add_argument(
+        "--no-progress",
+        action="store_true",
+        help="say nothing while running (default: a bar on a terminal, otherwise a line "
+        "per finished run)",
+    )
+    rep.set_defaults(func=_reproduce, on_interrupt=_resume_hint)
 
     run = sub.add_parser(
         "run",
         help="one run of the motion routine, simulated or on a robot",
         description="Run the paper's motion routine with both learners and log every action.",
     )
-    run.add_argument("--arena", default="I", help="simulator arena: I, II or box (default I)")
-    run.add_argument("--actions", choices=("1d", "2d"), default="1d")
-    run.add_argument("--steps", type=_positive_int, default=600, help="actions to execute")
-    run.add_argument("--seed", type=int, default=0)
     run.add_argument(
-        "--delta", type=_non_negative_float, default=None, help="the learners' δ (calibrated)"
+        "--arena", default="I", help="simulator arena: I, II or box (default: %(default)s)"
     )
     run.add_argument(
-        "--eps", type=_non_negative_float, default=None, help="the learners' ε (calibrated)"
+        "--actions", choices=("1d", "2d"), default="1d", help="action set (default: %(default)s)"
+    )
+    run.add_argument(
+        "--steps", type=_positive_int, default=600, help="actions to execute (default: %(default)s)"
+    )
+    run.add_argument("--seed", type=_seed, default=0, help="random seed (default: %(default)s)")
+    run.add_argument(
+        "--delta",
+        type=_non_negative_float,
+        default=None,
+        help="the learners' δ (default: the calibrated 600)",
+    )
+    run.add_argument(
+        "--eps",
+        type=_non_negative_float,
+        default=None,
+        help="the learners' ε (default: the calibrated 60)",
     )
     run.add_argument(
         "--robot",
         metavar="URL",
         default=None,
         help="a serial port or pyserial URL (khepera-sim:// for the emulator) instead of "
-        "the simulator",
+        "the simulator (default: the simulator)",
     )
     run.add_argument("--out", default="runs", help="folder for the log (default: %(default)s)")
-    run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    run.add_argument(
+        "--no-progress", action="store_true", help="no progress bar (default: a bar on a terminal)"
+    )
     run.set_defaults(func=_run)
 
     plot = sub.add_parser(
@@ -225,5 +318,9 @@ def register(sub: Any) -> None:
         description="Plot both learners' prediction rate per 100 actions from a run's CSV log.",
     )
     plot.add_argument("log", metavar="LOG", help="a CSV log written by run or reproduce")
-    plot.add_argument("--out", default=None, help="the PNG to write (default: LOG with .png)")
+    plot.add_argument(
+        "--out",
+        default=None,
+        help="the figure to write; .png is added to a name without suffix (default: LOG with .png)",
+    )
     plot.set_defaults(func=_plot)

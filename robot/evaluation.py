@@ -31,6 +31,7 @@ __all__ = [
     "WindowScore",
     "accuracy_at",
     "balanced_accuracy",
+    "per_100",
     "score_rows",
     "windowed_scores",
 ]
@@ -177,3 +178,17 @@ def accuracy_at(
     if not chosen:
         return None
     return chosen[0].balanced_accuracy if balanced else chosen[0].accuracy
+
+
+def per_100(count: int, actions: int) -> float:
+    """Events per 100 actions (stalls, collisions, suppressed actions); ``nan`` with no actions.
+
+    The one definition of every "per 100" rate of the experiment, the
+    reproduction and the sweeps.
+
+    Examples
+    --------
+    >>> per_100(3, 60), per_100(0, 0)
+    (5.0, nan)
+    """
+    return 100.0 * count / actions if actions else math.nan

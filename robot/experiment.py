@@ -30,7 +30,6 @@ so it runs unchanged in the simulator and on a serial robot.
 
 from __future__ import annotations
 
-import math
 import os
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -44,7 +43,7 @@ from reversibility.errors import OptionError, check_option
 from reversibility.holding import Reversibility
 from reversibility.model import ModelBase, ReversibilityModel, Shift
 from robot.errors import RobotError
-from robot.evaluation import accuracy_at, score_rows
+from robot.evaluation import accuracy_at, per_100, score_rows
 from robot.interface import A1, A2, A3, A4, A5, A6, ACTIONS_1D, ACTIONS_2D, Action, Robot
 from robot.logs import LogRow, LogWriter
 from robot.qlearning import QLearner, reward
@@ -54,7 +53,8 @@ __all__ = [
     "DEFAULT_DELTA",
     "DEFAULT_EPS",
     "ExperimentError",
-    "Run",
+    "ExperimentResult",
+    "LearningRun",
     "WalkResult",
     "cautious",
     "censored_walk",
@@ -65,6 +65,7 @@ __all__ = [
     "refined_model",
     "run_config",
     "run_experiment",
+    "scalar_metrics",
 ]
 
 #: The action sets by name (paper §III.A).
@@ -221,8 +222,8 @@ def _tests_of(model: ReversibilityModel, actions: Sequence[Action]) -> list[tupl
 
 
 @dataclass
-class Run:
-    """The outcome of a motion routine.
+class LearningRun:
+    """The outcome of a motion routine (a learning run).
 
     ``rows`` holds every executed action as logged (:class:`~robot.logs.LogRow`);
     ``learner`` and ``qlearner`` are the two learners after the run;
@@ -240,6 +241,11 @@ class Run:
     def stalls(self) -> int:
         """Actions that stalled."""
         return sum(r.stall for r in self.rows)
+
+    @property
+    def stalls_per_100(self) -> float:
+        """Stalls per 100 executed actions (:func:`robot.evaluation.per_100`)."""
+        return per_100(self.stalls, len(self.rows))
 
 
 def _check_steps(steps: Any, name: str = "steps", *, allow_zero: bool = False) -> int:
@@ -265,7 +271,7 @@ def motion_routine(
     log: LogWriter | None = None,
     progress: Callable[[int], None] | None = None,
     check_model: bool = True,
-) -> Run:
+) -> LearningRun:
     """Run the paper's motion routine for ``steps`` actions, learning as it goes.
 
     Parameters
@@ -296,7 +302,7 @@ def motion_routine(
 
     Returns
     -------
-    Run
+    LearningRun
 
     Examples
     --------
@@ -372,7 +378,7 @@ def motion_routine(
         if len(rows) >= steps:
             break
         act("random", acts[int(rng.integers(len(acts)))], s_i2)
-    return Run(rows, rev, q, outside)
+    return LearningRun(rows, rev, q, outside)
 
 
 @dataclass
@@ -399,8 +405,13 @@ class WalkResult:
 
     @property
     def collisions_per_100(self) -> float:
-        """Stalls per 100 executed actions."""
-        return 100.0 * self.collisions / len(self.rows) if self.rows else math.nan
+        """Stalls per 100 executed actions (:func:`robot.evaluation.per_100`)."""
+        return per_100(self.collisions, len(self.rows))
+
+    @property
+    def suppressed_per_100(self) -> float:
+        """Suppressed actions per 100 executed actions (:func:`robot.evaluation.per_100`)."""
+        return per_100(self.suppressed, len(self.rows))
 
 
 def cautious(
@@ -596,7 +607,7 @@ class ExperimentResult:
 
     config: dict[str, Any]
     seed: int
-    run: Run
+    run: LearningRun
     censored: WalkResult | None = None
     uncensored: WalkResult | None = None
     logs: list[str] = field(default_factory=list)
@@ -647,9 +658,9 @@ def run_experiment(
 
     learning_sim = dict(c["sim"])
     if c["stuck"]:  # the paper's uneven floor (§IV), in the learning run only
-        from robot.sim import Faults, StuckWheels
+        from robot.sim import SimFaults, StuckWheels
 
-        learning_sim["faults"] = Faults(stuck=tuple(StuckWheels(a, b) for a, b in c["stuck"]))
+        learning_sim["faults"] = SimFaults(stuck=tuple(StuckWheels(a, b) for a, b in c["stuck"]))
     robot = factory(c["arena"], seed=seed, **learning_sim)
     log = writer("run")
     try:
@@ -692,12 +703,21 @@ def run_experiment(
     return result
 
 
-def metrics(result: ExperimentResult) -> dict[str, Any]:
-    """Scalar metrics of one configuration's result (see :func:`run_config`)."""
+def scalar_metrics(result: ExperimentResult) -> dict[str, Any]:
+    """Scalar metrics of one configuration's result (see :func:`run_config`).
+
+    (Named ``metrics`` before; "metrics" is also the list of names a sweep collects.)
+
+    Examples
+    --------
+    >>> m = scalar_metrics(run_experiment({"arena": "II", "steps": 120}, seed=0))
+    >>> m["steps"], m["stalls_per_100"] == 100 * m["stalls"] / 120
+    (120, True)
+    """
     out: dict[str, Any] = {
         "steps": len(result.run.rows),
         "stalls": result.run.stalls,
-        "stalls_per_100": 100.0 * result.run.stalls / max(1, len(result.run.rows)),
+        "stalls_per_100": result.run.stalls_per_100,
         "outside_model": result.run.outside_model,
     }
     for learner, key in (("reversibility", "rev"), ("q", "q")):
@@ -714,7 +734,7 @@ def metrics(result: ExperimentResult) -> dict[str, Any]:
     if result.censored is not None and result.uncensored is not None:
         out["collisions_per_100_censored"] = result.censored.collisions_per_100
         out["collisions_per_100_uncensored"] = result.uncensored.collisions_per_100
-        out["suppressed_per_100"] = 100.0 * result.censored.suppressed / len(result.censored.rows)
+        out["suppressed_per_100"] = result.censored.suppressed_per_100
         out["forced"] = result.censored.forced
         out["unknown"] = result.censored.unknown
     return out
@@ -763,4 +783,23 @@ def run_config(config: Mapping[str, Any], *, seed: int) -> dict[str, Any]:
     >>> m == run_config({"arena": "II", "steps": 300}, seed=0)
     True
     """
-    return metrics(run_experiment(config, seed=seed))
+    return scalar_metrics(run_experiment(config, seed=seed))
+
+
+#: Old names kept for one release: ``Run`` (a sweep has runs too) and ``metrics``
+#: (also the names a sweep collects).
+_DEPRECATED = {"Run": ("LearningRun", LearningRun), "metrics": ("scalar_metrics", scalar_metrics)}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _DEPRECATED:
+        import warnings
+
+        new, value = _DEPRECATED[name]
+        warnings.warn(
+            f"robot.experiment.{name} is deprecated; use robot.experiment.{new}",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return value
+    raise AttributeError(f"module 'robot.experiment' has no attribute {name!r}")

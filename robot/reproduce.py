@@ -21,16 +21,15 @@ from __future__ import annotations
 import json
 import math
 import os
-import queue
 import time
-from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from dataclasses import dataclass, field
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from robot.errors import RobotError
 from robot.evaluation import WINDOW, score_rows
 from robot.experiment import (
     DEFAULT_DELTA,
@@ -44,7 +43,19 @@ from robot.experiment import (
 from robot.interface import ACTIONS_1D, ACTIONS_2D
 from robot.logs import read_log
 
-__all__ = ["FULL", "QUICK", "Plan", "reproduce"]
+__all__ = [
+    "FULL",
+    "QUICK",
+    "Plan",
+    "PlanRun",
+    "RunOutcome",
+    "reproduce",
+    "run_one",
+    "summary_document",
+]
+
+#: The files of a reproduction's folder beside its logs and figures.
+RUNS_FILE, SUMMARY_FILE, INCOMPLETE_FILE = "runs.jsonl", "summary.json", "INCOMPLETE"
 
 LEARNER_NAMES = ("reversibility", "q")
 AT_KEYS = (*(str(a) for a in REPORT_AT), "last")
@@ -133,6 +144,16 @@ class Plan:
                 out.append(("fault", config, seed))
         return sorted(out, key=lambda j: -_cost(j[1]))
 
+    def runs(self) -> list[PlanRun]:
+        """Every run of the plan as a typed record, longest first.
+
+        Examples
+        --------
+        >>> [run.kind for run in QUICK.runs()].count("learn")
+        8
+        """
+        return [PlanRun(kind, config, seed) for kind, config, seed in self.jobs()]
+
     @property
     def seed_list(self) -> list[int]:
         """The seeds of every configuration."""
@@ -165,62 +186,166 @@ QUICK = Plan(
 )
 
 
-# --- the work of one process ---------------------------------------------------------
+# --- the runs: typed records in, typed records out ---------------------------------
 
 
-def _curves(rows: Sequence[Any]) -> dict[str, list[float]]:
+@dataclass(frozen=True)
+class PlanRun:
+    """One run of a plan: its kind, its configuration and its seed.
+
+    Attributes
+    ----------
+    kind : str
+        ``"learn"`` (a learning run), ``"censor"`` (a learning run and both
+        walks) or ``"fault"`` (a learning run with stuck wheels).
+    config : mapping
+    seed : int
+
+    Examples
+    --------
+    >>> run = QUICK.runs()[0]
+    >>> run.kind, run.config["arena"], run.seed, len(run.key)
+    ('censor', 'I', 1, 16)
+    """
+
+    kind: str
+    config: Mapping[str, Any]
+    seed: int
+
+    @property
+    def key(self) -> str:
+        """The run's identity in ``runs.jsonl``: a stable hash of kind, configuration and seed."""
+        from robot.sweep.runs import run_key
+
+        return run_key({"kind": self.kind, **self.config}, self.seed)
+
+    @property
+    def cost(self) -> int:
+        """Actions the run executes (learning run and walks)."""
+        return _cost(self.config)
+
+    def describe(self) -> str:
+        """A short name: ``learn II 2d, seed 3``."""
+        return f"{self.kind} {self.config['arena']} {self.config['actions']}, seed {self.seed}"
+
+
+@dataclass(frozen=True)
+class RunOutcome:
+    """What one run of a plan measured (picklable, and one line of ``runs.jsonl``).
+
+    Attributes
+    ----------
+    run : PlanRun
+    curves : mapping of str to tuple of float
+        Per window of actions, ``"<learner>/<scope>/<measure>"``: learner
+        ``reversibility`` or ``q``, scope ``forward`` or ``all``, measure
+        ``accuracy`` or ``balanced`` (see :meth:`curve`).
+    stalls_per_100 : float
+        Of the learning run.
+    logs : tuple of str
+    censored, uncensored, suppressed_per_100 : float or None
+        The walks' collisions per 100 actions and the censored walk's suppressed
+        actions per 100 (censoring runs only).
+    forced, unknown : int
+        The censored walk's forced and unknown choices.
+    """
+
+    run: PlanRun
+    curves: Mapping[str, tuple[float, ...]]
+    stalls_per_100: float
+    logs: tuple[str, ...] = ()
+    censored: float | None = None
+    uncensored: float | None = None
+    suppressed_per_100: float | None = None
+    forced: int = 0
+    unknown: int = 0
+
+    def curve(
+        self, learner: str, scope: str = "forward", measure: str = "accuracy"
+    ) -> tuple[float, ...]:
+        """One learner's windowed score on ``forward`` or ``all`` actions."""
+        return tuple(self.curves[f"{learner}/{scope}/{measure}"])
+
+    def to_json(self) -> dict[str, Any]:
+        """The outcome as plain JSON values (the run's ``key`` included)."""
+        doc = asdict(self)
+        doc["key"] = self.run.key
+        return doc
+
+    @classmethod
+    def from_json(cls, doc: Mapping[str, Any]) -> RunOutcome:
+        """The outcome back from :meth:`to_json`.
+
+        Examples
+        --------
+        >>> run = PlanRun("learn", {"arena": "I", "actions": "1d", "steps": 100}, 1)
+        >>> out = RunOutcome(run, {"q/forward/accuracy": (0.5,)}, 2.0)
+        >>> RunOutcome.from_json(json.loads(json.dumps(out.to_json()))) == out
+        True
+        """
+        fields = {k: v for k, v in doc.items() if k not in ("key", "run", "curves", "logs")}
+        r = doc["run"]
+        config = {k: _untuple(v) for k, v in r["config"].items()}
+        return cls(
+            run=PlanRun(r["kind"], config, int(r["seed"])),
+            curves={k: tuple(v) for k, v in doc["curves"].items()},
+            logs=tuple(doc.get("logs", ())),
+            **fields,
+        )
+
+
+def _untuple(value: Any) -> Any:
+    # JSON gives lists where the plan has tuples (the stuck spans)
+    if isinstance(value, list):
+        return tuple(_untuple(v) for v in value)
+    return value
+
+
+def _curves(rows: Sequence[Any]) -> dict[str, tuple[float, ...]]:
     out = {}
     for learner in LEARNER_NAMES:
         for forward_only, scope in ((True, "forward"), (False, "all")):
             scores = score_rows(rows, learner=learner, forward_only=forward_only)
-            out[f"{learner}/{scope}/accuracy"] = [w.accuracy for w in scores]
-            out[f"{learner}/{scope}/balanced"] = [w.balanced_accuracy for w in scores]
+            out[f"{learner}/{scope}/accuracy"] = tuple(w.accuracy for w in scores)
+            out[f"{learner}/{scope}/balanced"] = tuple(w.balanced_accuracy for w in scores)
     return out
 
 
-def _work(
-    kind: str,
-    config: dict[str, Any],
-    seed: int,
-    log_dir: str,
-    progress: Any = None,
-) -> dict[str, Any]:
-    """Run one job in a worker process; returns picklable curves and numbers."""
-    done = [0]
+def run_one(run: PlanRun, log_dir: str) -> RunOutcome:
+    """Execute one run of a plan (in a worker) and measure it.
 
-    def tick(n: int) -> None:
-        done[0] += n
-        if progress is not None and done[0] >= 50:
-            progress.put(done[0])
-            done[0] = 0
-
-    folder = os.path.join(log_dir, f"{kind}-{config['arena']}-{config['actions']}")
-    result = run_experiment({**config, "log": folder}, seed=seed, progress=tick)
-    if progress is not None and done[0]:
-        progress.put(done[0])
-    out: dict[str, Any] = {
-        "kind": kind,
-        "config": config,
-        "seed": seed,
-        "curves": _curves(result.run.rows),
-        "stalls_per_100": 100.0 * result.run.stalls / len(result.run.rows),
-        "logs": result.logs,
-    }
+    Examples
+    --------
+    >>> import tempfile
+    >>> run = PlanRun("learn", {"arena": "II", "actions": "1d", "steps": 100}, 1)
+    >>> out = run_one(run, tempfile.mkdtemp())
+    >>> len(out.curve("reversibility")), out.stalls_per_100 >= 0
+    (1, True)
+    """
+    folder = os.path.join(log_dir, f"{run.kind}-{run.config['arena']}-{run.config['actions']}")
+    result = run_experiment({**run.config, "log": folder}, seed=run.seed)
+    outcome = RunOutcome(
+        run=run,
+        curves=_curves(result.run.rows),
+        stalls_per_100=result.run.stalls_per_100,
+        logs=tuple(result.logs),
+    )
     if result.censored is not None and result.uncensored is not None:
-        out["censored"] = result.censored.collisions_per_100
-        out["uncensored"] = result.uncensored.collisions_per_100
-        out["suppressed_per_100"] = (
-            100.0 * result.censored.suppressed / max(1, len(result.censored.rows))
+        outcome = replace(
+            outcome,
+            censored=result.censored.collisions_per_100,
+            uncensored=result.uncensored.collisions_per_100,
+            suppressed_per_100=result.censored.suppressed_per_100,
+            forced=result.censored.forced,
+            unknown=result.censored.unknown,
         )
-        out["forced"] = result.censored.forced
-        out["unknown"] = result.censored.unknown
-    return out
+    return outcome
 
 
 # --- aggregation ---------------------------------------------------------------------
 
 
-def _nanmean(values: Sequence[float]) -> float | None:
+def _nanmean(values: Sequence[float | None]) -> float | None:
     a = np.asarray([v for v in values if v is not None], dtype=float)
     if a.size == 0 or np.all(np.isnan(a)):
         return None
@@ -237,17 +362,13 @@ def _at(curves: Sequence[Sequence[float]], at: str) -> float | None:
     return _nanmean(vals)
 
 
-def summarize(results: Sequence[Mapping[str, Any]], plan: Plan) -> dict[str, Any]:
-    """The ``summary.json`` document from the jobs' results."""
+def summary_document(results: Sequence[RunOutcome], plan: Plan) -> dict[str, Any]:
+    """The ``summary.json`` document from the runs' outcomes (named ``summarize`` before)."""
     configs = []
-    learn = [r for r in results if r["kind"] == "learn"]
+    learn = [r for r in results if r.run.kind == "learn"]
     for arena in plan.arenas:
         for actions in plan.steps:
-            runs = [
-                r
-                for r in learn
-                if r["config"]["arena"] == arena and r["config"]["actions"] == actions
-            ]
+            runs = _runs_of(learn, "learn", arena, actions)
             for learner in LEARNER_NAMES:
                 entry: dict[str, Any] = {
                     "arena": arena,
@@ -257,27 +378,21 @@ def summarize(results: Sequence[Mapping[str, Any]], plan: Plan) -> dict[str, Any
                     "steps": plan.steps[actions],
                 }
                 for scope, target in (("forward", entry), ("all", {})):
-                    acc = [r["curves"][f"{learner}/{scope}/accuracy"] for r in runs]
-                    bal = [r["curves"][f"{learner}/{scope}/balanced"] for r in runs]
+                    acc = [r.curve(learner, scope, "accuracy") for r in runs]
+                    bal = [r.curve(learner, scope, "balanced") for r in runs]
                     target["accuracy_at"] = {k: _at(acc, k) for k in AT_KEYS}
                     target["balanced_accuracy_at"] = {k: _at(bal, k) for k in AT_KEYS}
                     if scope == "all":
                         entry["all_actions"] = target
-                entry["stalls_per_100"] = _nanmean([r["stalls_per_100"] for r in runs])
+                entry["stalls_per_100"] = _nanmean([r.stalls_per_100 for r in runs])
                 configs.append(entry)
     censoring = []
     for arena, actions in [(a, x) for a in plan.arenas for x in plan.censor_actions]:
-        runs = [
-            r
-            for r in results
-            if r["kind"] == "censor"
-            and r["config"]["arena"] == arena
-            and r["config"]["actions"] == actions
-        ]
+        runs = _runs_of(results, "censor", arena, actions)
         if not runs:
             continue
-        c = _nanmean([r["censored"] for r in runs])
-        u = _nanmean([r["uncensored"] for r in runs])
+        c = _nanmean([r.censored for r in runs])
+        u = _nanmean([r.uncensored for r in runs])
         censoring.append(
             {
                 "arena": arena,
@@ -289,23 +404,17 @@ def summarize(results: Sequence[Mapping[str, Any]], plan: Plan) -> dict[str, Any
                 "collisions_per_100": {"censored": c, "uncensored": u},
                 "reduction": None if not u or c is None else round(1 - c / u, 4),
                 "per_seed": {
-                    "censored": [round(r["censored"], 3) for r in runs],
-                    "uncensored": [round(r["uncensored"], 3) for r in runs],
+                    "censored": [_round3(r.censored) for r in runs],
+                    "uncensored": [_round3(r.uncensored) for r in runs],
                 },
-                "suppressed_per_100": _nanmean([r["suppressed_per_100"] for r in runs]),
-                "unknown": int(sum(r.get("unknown", 0) for r in runs)),
-                "forced": int(sum(r["forced"] for r in runs)),
+                "suppressed_per_100": _nanmean([r.suppressed_per_100 for r in runs]),
+                "unknown": int(sum(r.unknown for r in runs)),
+                "forced": int(sum(r.forced for r in runs)),
             }
         )
     faults = []
     for arena, actions, start, stop in plan.faults:
-        runs = [
-            r
-            for r in results
-            if r["kind"] == "fault"
-            and r["config"]["arena"] == arena
-            and r["config"]["actions"] == actions
-        ]
+        runs = _runs_of(results, "fault", arena, actions)
         if not runs:
             continue
         fault: dict[str, Any] = {
@@ -313,7 +422,7 @@ def summarize(results: Sequence[Mapping[str, Any]], plan: Plan) -> dict[str, Any
             "actions": actions,
             "stuck": [start, stop],
             "seeds": len(runs),
-            "steps": runs[0]["config"]["steps"],
+            "steps": runs[0].run.config["steps"],
         }
         # Windows wholly before, inside and after the span (three each side).
         first, last = -(-start // WINDOW), stop // WINDOW  # inside: windows first..last-1
@@ -323,7 +432,7 @@ def summarize(results: Sequence[Mapping[str, Any]], plan: Plan) -> dict[str, Any
             "after": range(-(-stop // WINDOW), -(-stop // WINDOW) + 3),
         }
         for learner in LEARNER_NAMES:
-            curves = [r["curves"][f"{learner}/forward/accuracy"] for r in runs]
+            curves = [r.curve(learner) for r in runs]
             fault[learner] = {
                 name: _nanmean([c[i] for c in curves for i in idx if i < len(c)])
                 for name, idx in phases.items()
@@ -469,22 +578,25 @@ def write_report(
 
 
 def _runs_of(
-    results: list[dict[str, Any]], kind: str, arena: str, actions: str
-) -> list[dict[str, Any]]:
-    """The results of one kind of run ("learn" or "fault") for one configuration."""
+    results: Sequence[RunOutcome], kind: str, arena: str, actions: str
+) -> list[RunOutcome]:
+    """The outcomes of one kind of run for one configuration."""
     return [
         r
         for r in results
-        if r["kind"] == kind and r["config"]["arena"] == arena and r["config"]["actions"] == actions
+        if r.run.kind == kind
+        and r.run.config["arena"] == arena
+        and r.run.config["actions"] == actions
     ]
 
 
-def _forward_accuracy_curves(runs: list[dict[str, Any]]) -> dict[str, list[Any]]:
+def _forward_accuracy_curves(runs: Sequence[RunOutcome]) -> dict[str, list[Any]]:
     """Each learner's windowed accuracy on forward actions, one curve per run."""
-    return {
-        learner: [r["curves"][f"{learner}/forward/accuracy"] for r in runs]
-        for learner in LEARNER_NAMES
-    }
+    return {learner: [list(r.curve(learner)) for r in runs] for learner in LEARNER_NAMES}
+
+
+def _round3(x: float | None) -> float | None:
+    return None if x is None else round(x, 3)
 
 
 def reproduce(
@@ -493,9 +605,16 @@ def reproduce(
     plan: Plan = FULL,
     jobs: int = 2,
     progress: bool = True,
-    executor: Callable[..., Any] | None = None,
+    scheduler: Any = None,
+    started: float | None = None,
 ) -> dict[str, Any]:
     """Run a reproduction plan and write logs, figures, ``summary.json`` and ``report.md``.
+
+    The runs go to the run engine (:mod:`robot.engine`), as a sweep's do. Each
+    finished run is appended to ``OUT/runs.jsonl`` as it arrives, and a rerun
+    into the same folder does only the runs not recorded there. Until the end
+    the folder holds a file ``INCOMPLETE`` and no ``summary.json``: a
+    ``summary.json`` always summarises exactly the runs beside it.
 
     Parameters
     ----------
@@ -504,64 +623,94 @@ def reproduce(
     plan : Plan
         :data:`FULL` or :data:`QUICK` (or your own).
     jobs : int
-        Worker processes (``1``: run in this process).
+        Worker processes on this machine (``1``: run in this process), or the
+        workers of a ``local-cluster``.
     progress : bool
-        Show a progress bar (on stderr) over all actions.
+        Report progress on stderr: a bar on a terminal, otherwise one line
+        per finished run.
+    scheduler : None, str or distributed.Client
+        ``None``: local processes; ``"synchronous"``, ``"local-cluster"`` or a
+        Dask scheduler's address, as for :func:`robot.sweep.run_sweep`.
+    started : float, optional
+        A :func:`time.monotonic` reading to measure the wall time from (the
+        command line passes its own start); default: now.
 
     Returns
     -------
     dict
-        The summary, as written to ``summary.json``.
+        The summary, as written to ``summary.json``; ``seconds`` is the wall
+        time of this call from a monotonic clock, ``ran`` the runs it did.
+
+    Raises
+    ------
+    robot.errors.RobotError
+        The folder holds the runs of another plan, or cannot be written; a
+        run failed; a bad scheduler.
 
     Examples
     --------
     >>> import tempfile
     >>> tiny = Plan("tiny", seeds=1, steps={"1d": 100}, arenas=("II",),
     ...             censor_learning_steps=60, censor_steps=30, censor_actions=("1d",))
-    >>> s = reproduce(tempfile.mkdtemp(), plan=tiny, jobs=1, progress=False)
+    >>> folder = tempfile.mkdtemp()
+    >>> s = reproduce(folder, plan=tiny, jobs=1, progress=False)
     >>> [(e["arena"], e["learner"], e["seeds"]) for e in s["configs"]]
     [('II', 'reversibility', 1), ('II', 'q', 1)]
     >>> sorted(s["censoring"][0]["collisions_per_100"])
     ['censored', 'uncensored']
+    >>> again = reproduce(folder, plan=tiny, jobs=1, progress=False)
+    >>> again["ran"], again["configs"] == s["configs"]
+    (0, True)
     """
-    from tqdm import tqdm
+    from robot.engine import SYNCHRONOUS, Progress, execute
 
+    start = time.monotonic() if started is None else started
+    outdir = Path(out)
+    log_dir = outdir / "logs"
+    try:
+        outdir.mkdir(parents=True, exist_ok=True)
+        store = _RunsFile(outdir / RUNS_FILE, plan.name)
+    except OSError as err:
+        raise RobotError(
+            f"cannot write the reproduction into {str(outdir)!r}: {_reason(err)}"
+        ) from err
+    runs = plan.runs()
+    with store:
+        pending = [run for run in runs if run.key not in store.done]
+        if scheduler is None and jobs <= 1:
+            scheduler = SYNCHRONOUS
+        with Progress(len(pending), desc=f"reproduce ({plan.name})", enabled=progress) as bar:
+
+            def on_result(run: PlanRun, outcome: RunOutcome) -> None:
+                store.write(outcome)
+                bar.done(run.describe())
+
+            execute(
+                run_one,
+                [(run, (run, str(log_dir))) for run in pending],
+                on_result,
+                scheduler=scheduler,
+                workers=jobs,
+            )
+        results = [store.done[run.key] for run in runs]
+    results.sort(
+        key=lambda r: (r.run.kind, r.run.config["arena"], r.run.config["actions"], r.run.seed)
+    )
+    try:
+        return _write_outputs(outdir, plan, results, start=start, ran=len(pending))
+    except OSError as err:
+        raise RobotError(
+            f"cannot write the reproduction into {str(outdir)!r}: {_reason(err)}"
+        ) from err
+
+
+def _write_outputs(
+    outdir: Path, plan: Plan, results: list[RunOutcome], *, start: float, ran: int
+) -> dict[str, Any]:
     from robot.plots import collisions_figure, learning_figure
 
-    outdir = Path(out)
-    outdir.mkdir(parents=True, exist_ok=True)
     log_dir = outdir / "logs"
-    todo = plan.jobs()
-    total = sum(_cost(c) for _, c, _ in todo)
-    start = time.perf_counter()
-    results: list[dict[str, Any]] = []
-    bar = tqdm(total=total, unit="action", desc=f"reproduce ({plan.name})", disable=not progress)
-    try:
-        if jobs <= 1:
-            for kind, config, seed in todo:
-                results.append(_work(kind, config, seed, str(log_dir), _BarQueue(bar)))
-        else:
-            import multiprocessing
-
-            with multiprocessing.Manager() as manager:
-                q = manager.Queue()
-                with ProcessPoolExecutor(max_workers=jobs) as pool:
-                    pending: set[Future[dict[str, Any]]] = {
-                        pool.submit(_work, kind, config, seed, str(log_dir), q)
-                        for kind, config, seed in todo
-                    }
-                    while pending:
-                        done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
-                        _drain(q, bar)
-                        for fut in done:
-                            results.append(fut.result())
-                    _drain(q, bar)
-    finally:
-        bar.close()
-    results.sort(key=lambda r: (r["kind"], r["config"]["arena"], r["config"]["actions"], r["seed"]))
-    summary = summarize(results, plan)
-    # The numbers first, so that nothing after them (figures, report) can lose them.
-    (outdir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    summary = summary_document(results, plan)
     for arena in plan.arenas:
         for actions in plan.steps:
             runs = _runs_of(results, "learn", arena, actions)
@@ -571,14 +720,14 @@ def reproduce(
                 title=f"Arena {arena}, {actions.upper()} actions ({len(runs)} seeds)",
             )
     collisions_figure(summary["censoring"], outdir / "collisions.png")
-    for arena, actions, start, stop in plan.faults:
+    for arena, actions, first, stop in plan.faults:
         runs = _runs_of(results, "fault", arena, actions)
         learning_figure(
             _forward_accuracy_curves(runs),
             outdir / f"fig-{arena}-{actions}-stuck.png",
-            title=f"Arena {arena}, {actions.upper()}, wheels stuck {start}–{stop} "
+            title=f"Arena {arena}, {actions.upper()}, wheels stuck {first}–{stop} "
             f"({len(runs)} seeds)",
-            spans=[(start, stop)],
+            spans=[(first, stop)],
         )
     theory: dict[str, str] = {}
     for arena in plan.arenas:
@@ -586,27 +735,84 @@ def reproduce(
             log = log_dir / f"learn-{arena}-{actions}" / f"run-{plan.seed_list[0]}.csv"
             if log.exists():
                 theory[f"Arena {arena}, {actions}"] = theory_report(log, actions, eps=plan.eps)
-    seconds = time.perf_counter() - start
-    # (a negative reading has been seen on a virtualised clock: record it as unknown)
-    summary["seconds"] = round(seconds, 1) if seconds >= 0 else None
-    (outdir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    seconds = time.monotonic() - start
+    summary["seconds"] = round(seconds, 1)
+    summary["ran"] = ran
     write_report(summary, outdir, theory=theory, seconds=seconds)
+    # The summary last: while it is missing, INCOMPLETE says the folder is not done.
+    _write_atomically(outdir / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
+    (outdir / INCOMPLETE_FILE).unlink(missing_ok=True)
     return summary
 
 
-class _BarQueue:
-    """A queue-like sink that advances a progress bar (the one-process case)."""
-
-    def __init__(self, bar: Any) -> None:
-        self.bar = bar
-
-    def put(self, n: int) -> None:
-        self.bar.update(n)
+def _reason(err: OSError) -> str:
+    return err.strerror or str(err)
 
 
-def _drain(q: Any, bar: Any) -> None:
-    while True:
-        try:
-            bar.update(q.get_nowait())
-        except queue.Empty:
-            return
+def _write_atomically(path: Path, text: str) -> None:
+    part = path.with_name(path.name + ".part")
+    part.write_text(text)
+    os.replace(part, path)
+
+
+class _RunsFile:
+    """``runs.jsonl``: one JSON line per finished run, appended and flushed as it arrives.
+
+    Opening it marks the folder incomplete (``INCOMPLETE``, no ``summary.json``),
+    drops a last line cut short by a kill, and refuses the runs of another plan.
+    """
+
+    def __init__(self, path: Path, plan: str) -> None:
+        self.path, self.plan = path, plan
+        self.done: dict[str, RunOutcome] = {}
+        folder = path.parent
+        (folder / INCOMPLETE_FILE).write_text(
+            "This reproduction is not finished: run the same command again to complete it.\n"
+        )
+        for name in (SUMMARY_FILE, "report.md"):
+            (folder / name).unlink(missing_ok=True)
+        good: list[str] = []
+        if path.exists():
+            with path.open(encoding="utf-8", newline="") as f:
+                text = f.read()
+            for line in text.split("\n")[:-1]:  # after the last \n: a line cut short
+                try:
+                    doc = json.loads(line)
+                except ValueError:
+                    continue
+                if doc.get("plan") != plan:
+                    raise RobotError(
+                        f"{folder} holds a reproduction of plan {doc.get('plan')!r}, not "
+                        f"{plan!r}; use another --out"
+                    )
+                outcome = RunOutcome.from_json(doc["outcome"])
+                self.done[outcome.run.key] = outcome
+                good.append(line)
+        self._file = path.open("w", encoding="utf-8", newline="")
+        self._file.write("".join(line + "\n" for line in good))
+        self._file.flush()
+
+    def write(self, outcome: RunOutcome) -> None:
+        line = json.dumps({"plan": self.plan, "outcome": outcome.to_json()}, allow_nan=True)
+        self._file.write(line + "\n")
+        self._file.flush()
+        self.done[outcome.run.key] = outcome
+
+    def __enter__(self) -> _RunsFile:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._file.close()
+
+
+#: Old name kept for one release (a sweep has its own ``summarize``).
+def summarize(results: Sequence[RunOutcome], plan: Plan) -> dict[str, Any]:
+    """Deprecated: :func:`summary_document`."""
+    import warnings
+
+    warnings.warn(
+        "robot.reproduce.summarize is deprecated; use robot.reproduce.summary_document",
+        DeprecationWarning,
+        stacklevel=2,
+    )
+    return summary_document(results, plan)

@@ -74,9 +74,9 @@ __all__ = [
     "TIMEOUT_FACTOR",
     "TIMEOUT_MARGIN_S",
     "TIME_STEP_S",
-    "Faults",
     "KheperaSim",
     "NoiseBurst",
+    "SimFaults",
     "StuckWheels",
 ]
 
@@ -177,8 +177,10 @@ class NoiseBurst:
 
 
 @dataclass(frozen=True)
-class Faults:
-    """Faults to inject: stuck wheels and noisy sensors, on spans or at random.
+class SimFaults:
+    """Faults to inject into the simulator: stuck wheels and noisy sensors, on spans or at random.
+
+    (Named ``Faults`` before; the emulator's serial-line faults have that name.)
 
     Parameters
     ----------
@@ -195,9 +197,9 @@ class Faults:
 
     Examples
     --------
-    >>> Faults(stuck=(StuckWheels(10, 20),)).active_stuck(15)
+    >>> SimFaults(stuck=(StuckWheels(10, 20),)).active_stuck(15)
     (True, True)
-    >>> Faults().active_stuck(15)
+    >>> SimFaults().active_stuck(15)
     (False, False)
     """
 
@@ -221,7 +223,7 @@ class Faults:
 
         Examples
         --------
-        >>> Faults(stuck=(StuckWheels(0, 5, "left"), StuckWheels(3, 4, "right"))).active_stuck(3)
+        >>> SimFaults(stuck=(StuckWheels(0, 5, "left"), StuckWheels(3, 4, "right"))).active_stuck(3)
         (True, True)
         """
         left = right = False
@@ -236,7 +238,7 @@ class Faults:
 
         Examples
         --------
-        >>> Faults(noise=(NoiseBurst(0, 5, 20.0),)).noise_sd(3, 3.0)
+        >>> SimFaults(noise=(NoiseBurst(0, 5, 20.0),)).noise_sd(3, 3.0)
         20.0
         """
         sd = default
@@ -290,7 +292,7 @@ class KheperaSim(Robot):
     noise : float
         Standard deviation of the Gaussian noise on each proximity reading, in
         reading units; ``0`` gives noiseless readings.
-    faults : Faults or None
+    faults : SimFaults or None
         Stuck wheels and noise bursts to inject.
     dt : float
         Physics time step, seconds.
@@ -324,7 +326,7 @@ class KheperaSim(Robot):
         *,
         seed: int | None = 0,
         noise: float = IR_NOISE_SD,
-        faults: Faults | None = None,
+        faults: SimFaults | None = None,
         dt: float = TIME_STEP_S,
         speed_limit: float = SPEED_LIMIT_PULSES_S,
         accel: float = POSITION_ACCEL_PULSES_S2,
@@ -349,7 +351,7 @@ class KheperaSim(Robot):
         self.arena: Arena = get_arena(arena)
         self.seed = seed
         self.noise = float(noise)
-        self.faults = faults if faults is not None else Faults()
+        self.faults = faults if faults is not None else SimFaults()
         self.dt = float(dt)
         self.speed_limit = float(speed_limit)
         self.accel = float(accel)
@@ -976,3 +978,19 @@ class KheperaSim(Robot):
         self._count[0] += (forward - turn) / PULSE_MM
         self._count[1] += (forward + turn) / PULSE_MM
         self._measure_speeds()
+
+
+#: Old names kept for one release: ``Faults`` (the emulator's serial faults have the name).
+_DEPRECATED = {"Faults": ("SimFaults", SimFaults)}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _DEPRECATED:
+        import warnings
+
+        new, value = _DEPRECATED[name]
+        warnings.warn(
+            f"robot.sim.{name} is deprecated; use robot.sim.{new}", DeprecationWarning, stacklevel=2
+        )
+        return value
+    raise AttributeError(f"module 'robot.sim' has no attribute {name!r}")

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from collections.abc import Callable
 from typing import Any
 
 from robot.engine import INSTALL_HINT, LOCAL_CLUSTER, SYNCHRONOUS
@@ -30,7 +31,7 @@ def _cli(args: argparse.Namespace) -> int:
         workers=args.workers,
         retry_failed=args.retry_failed,
         plot=not args.no_plot,
-        progress=True,
+        progress=not args.no_progress,
     )
     print(
         f"sweep: {result.total} runs; {result.skipped} recorded before, "
@@ -89,10 +90,48 @@ def register(sub: Any) -> None:
         f"'{LOCAL_CLUSTER}' to start one on this machine (needs {INSTALL_HINT}); "
         f"'{SYNCHRONOUS}' runs in this process; default: local processes",
     )
-    parser.add_argument("--workers", type=int, default=None, help="runs at a time (default: CPUs)")
     parser.add_argument(
-        "--retry-failed", action="store_true", help="run again the runs recorded as failed"
+        "--workers",
+        type=_count(1),
+        default=None,
+        help="runs at a time (default: the config's workers, else the CPUs)",
     )
-    parser.add_argument("--no-plot", action="store_true", help="skip sensitivity.png")
-    parser.add_argument("--show", type=int, default=20, help="summary lines to print")
-    parser.set_defaults(func=_cli)
+    parser.add_argument(
+        "--retry-failed",
+        action="store_true",
+        help="run again the runs recorded as failed (default: keep their errors)",
+    )
+    parser.add_argument(
+        "--no-plot", action="store_true", help="skip sensitivity.png (default: draw it)"
+    )
+    parser.add_argument(
+        "--show",
+        type=_count(0),
+        default=20,
+        help="summary lines to print, 0 for none (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--no-progress",
+        action="store_true",
+        help="say nothing while running (default: a bar on a terminal, otherwise a line "
+        "per finished run)",
+    )
+    parser.set_defaults(func=_cli, on_interrupt=_resume_hint)
+
+
+def _count(least: int) -> Callable[[str], int]:
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+        if value < least:
+            raise argparse.ArgumentTypeError(f"expected a number >= {least}, got {value}")
+        return value
+
+    return parse
+
+
+def _resume_hint(args: argparse.Namespace) -> str:
+    where = args.out or "the output folder"
+    return f"the finished runs are kept in {where}; run the same command again to resume"

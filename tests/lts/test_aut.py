@@ -13,9 +13,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import lts
+import reversibility_cli as cli
 from lts import aut, examples, strategies
 from lts.errors import LtsError, LtsFormatError
-from reversibility import cli
 
 HEADER = re.compile(r"\s*des\s*\(\s*(\d+)\s*,\s*(\d+)\s*,\s*(\d+)\s*\)")
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 import robot.reproduce
-from reversibility.cli import main
+from reversibility_cli import main
 from robot.logs import read_log
 from robot.reproduce import Plan, reproduce
 
@@ -143,7 +143,7 @@ class TestReproduce:
 
 def test_check_stays_light() -> None:
     code = (
-        "import sys; from reversibility.cli import main; main(['check']); "
+        "import sys; from reversibility_cli import main; main(['check']); "
         "print(sorted(m for m in ('pymunk', 'matplotlib', 'robot.sim') if m in sys.modules))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -39,7 +39,7 @@ from robot.khepera2 import (
     ir_value,
     profile_time,
 )
-from robot.sim import Faults, KheperaSim, NoiseBurst, StuckWheels
+from robot.sim import KheperaSim, NoiseBurst, SimFaults, StuckWheels
 
 REVERSE = {A1: A3, A2: A4, A5: A6, A3: A1, A4: A2, A6: A5}
 NOISE_SD = 3.0
@@ -224,7 +224,7 @@ class TestPushing:
 # --- 1. stuck wheels: a stall whose return is perfect (paper §IV) -----------------------
 class TestStuckWheels:
     def test_stuck_wheels_stall_but_return_perfectly(self) -> None:
-        faults = Faults(stuck=(StuckWheels(1, 3),))
+        faults = SimFaults(stuck=(StuckWheels(1, 3),))
         sim = KheperaSim("I", seed=0, noise=0.0, faults=faults)
         assert not sim.move(*A1).stalled  # command 0: the wheels turn
         start, pose = sim.state(), sim.pose()
@@ -238,7 +238,9 @@ class TestStuckWheels:
         assert not sim.move(*A1).stalled  # command 3: free again
 
     def test_one_stuck_wheel_pivots_about_it(self) -> None:
-        sim = KheperaSim("I", seed=0, noise=0.0, faults=Faults(stuck=(StuckWheels(0, 1, "left"),)))
+        sim = KheperaSim(
+            "I", seed=0, noise=0.0, faults=SimFaults(stuck=(StuckWheels(0, 1, "left"),))
+        )
         result = sim.move(*A1)
         assert result.stalled  # the left wheel never reaches its target
         x, y, th = sim.pose()
@@ -250,7 +252,7 @@ class TestStuckWheels:
 
     def test_random_stuck_spans_are_seeded(self) -> None:
         def stalls(seed: int) -> list[bool]:
-            faults = Faults(stuck_rate=0.05, stuck_length=(5, 10))
+            faults = SimFaults(stuck_rate=0.05, stuck_length=(5, 10))
             sim = KheperaSim("I", seed=seed, faults=faults)
             return [sim.move(*(A1 if k % 2 == 0 else A3)).stalled for k in range(200)]
 
@@ -260,7 +262,7 @@ class TestStuckWheels:
         assert 5 <= sum(first) <= 150  # open space: every stall is a stuck span
 
     def test_noise_bursts_change_the_noise_level(self) -> None:
-        sim = KheperaSim("I", seed=0, noise=1.0, faults=Faults(noise=(NoiseBurst(1, 2, 40.0),)))
+        sim = KheperaSim("I", seed=0, noise=1.0, faults=SimFaults(noise=(NoiseBurst(1, 2, 40.0),)))
         sim.move(*A1)
         quiet = np.array([sim.proximity() for _ in range(50)])
         sim.move(*A3)
@@ -274,9 +276,9 @@ class TestStuckWheels:
         with pytest.raises(SimulationError, match="'both', 'left' or 'right'"):
             StuckWheels(0, 1, "middle")  # type: ignore[arg-type]
         with pytest.raises(SimulationError, match="stuck_rate"):
-            Faults(stuck_rate=1.5)
+            SimFaults(stuck_rate=1.5)
         with pytest.raises(SimulationError, match="stuck_length"):
-            Faults(stuck_length=(0, 3))
+            SimFaults(stuck_length=(0, 3))
         with pytest.raises(SimulationError, match="noise level"):
             NoiseBurst(0, 1, -1.0)
 
@@ -355,7 +357,7 @@ class TestInfrared:
 
 # --- 2. determinism -----------------------------------------------------------------
 def _run(arena: str, seed: int, n: int = 150) -> list[tuple[object, ...]]:
-    faults = Faults(stuck_rate=0.02, stuck_length=(3, 8))
+    faults = SimFaults(stuck_rate=0.02, stuck_length=(3, 8))
     sim = KheperaSim(arena, seed=seed, faults=faults)
     rng = np.random.default_rng(seed)
     out: list[tuple[object, ...]] = []

@@ -19,7 +19,7 @@ from typing import Any
 import pytest
 from scipy import stats
 
-from reversibility.cli import main
+from reversibility_cli import main
 from robot import sweep
 from robot.sweep import (
     SweepConfig,
@@ -426,7 +426,7 @@ class TestResume:
         command = [
             sys.executable,
             "-m",
-            "reversibility.cli",
+            "reversibility_cli",
             "sweep",
             str(config),
             "--workers",

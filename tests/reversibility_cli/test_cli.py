@@ -1,4 +1,4 @@
-"""Tests of the ``reversibility`` command line's formal part (reversibility.cli)."""
+"""Tests of the ``reversibility`` command line's formal part (reversibility_cli)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from reversibility.cli import EXIT_ERROR, EXIT_OK, EXIT_USAGE, main
+from reversibility_cli import EXIT_ERROR, EXIT_OK, EXIT_USAGE, main
 
 
 class TestCheck:
@@ -41,7 +41,7 @@ class TestCheck:
 
     def test_check_does_not_import_the_robot_stack(self) -> None:
         code = (
-            "import sys; from reversibility.cli import main; main(['check']); "
+            "import sys; from reversibility_cli import main; main(['check']); "
             "bad = [m for m in ('pymunk', 'serial', 'matplotlib') if m in sys.modules]; "
             "print(bad); sys.exit(1 if bad else 0)"
         )

@@ -1,0 +1,7 @@
+"""``python -m reversibility_cli``: the ``reversibility`` command."""
+
+import sys
+
+from reversibility_cli import main
+
+sys.exit(main())
