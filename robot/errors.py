@@ -16,6 +16,7 @@ __all__ = [
     "ProtocolTimeout",
     "RobotError",
     "SimulationError",
+    "SimulationTypeError",
     "SweepError",
 ]
 
@@ -117,4 +118,14 @@ class SweepError(EngineError):
     >>> from lts.errors import ReversibilityError
     >>> issubclass(SweepError, ReversibilityError)
     True
+    """
+
+
+class SimulationTypeError(SimulationError, TypeError):
+    """A simulator command or option of the wrong type (a string for a speed, a float seed).
+
+    Examples
+    --------
+    >>> issubclass(SimulationTypeError, TypeError), issubclass(SimulationTypeError, SimulationError)
+    (True, True)
     """

@@ -1,5 +1,12 @@
 """A physical simulator of the Khepera II in pymunk (SPEC §5.2, paper §III).
 
+Responsibility: the physical world — the robot's body, the walls and the
+movable objects in a pymunk space, stepped in time — and the
+:class:`~robot.interface.Robot` interface on top of it. The parts it is
+composed of have their own modules: the wheel controller
+(:mod:`robot.wheels`), the infrared sensor model (:mod:`robot.infrared`) and
+the faults (:mod:`robot.faults`).
+
 The paper's result is physical: after the robot pushes an object or stalls
 against a wall, its return leaves the proximity readings changed. So the
 simulator is a rigid-body world, not a grid with a collision flag:
@@ -38,39 +45,39 @@ Examples
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
 import pymunk
 
 from robot.arenas import Arena, Movable, Pose, get_arena
-from robot.errors import SimulationError
+from robot.errors import SimulationError, SimulationTypeError
+from robot.faults import NoiseBurst, SimFaults, StuckWheels
+from robot.infrared import IR_INSET_MM, InfraredSensors
 from robot.interface import MoveResult, Robot
 from robot.khepera2 import (
     BODY_RADIUS_MM,
     GRAVITY_MM_S2,
-    IR_AMBIENT,
-    IR_FACING_DEG,
-    IR_MAX,
     IR_NOISE_SD,
-    IR_POSITION_DEG,
-    IR_RANGE_MM,
-    IR_TABLE,
     MOTOR_FORCE,
     POSITION_ACCEL_PULSES_S2,
     PULSE_MM,
     ROBOT_MASS_G,
     SPEED_LIMIT_PULSES_S,
+    SPEED_UNIT_PULSES_S,
     TIMEOUT_FACTOR,
     TIMEOUT_MARGIN_S,
     WHEEL_BASE_MM,
     profile_time,
 )
+from robot.wheels import AT_REST_PULSES_S, TARGET_TOLERANCE_PULSES, WheelController
 
 __all__ = [
     "AT_REST_PULSES_S",
-    "ON_TARGET_PULSES",
+    "IR_INSET_MM",
+    "MAX_MOVE_PULSES",
+    "MAX_STEP_S",
+    "TARGET_TOLERANCE_PULSES",
     "TIMEOUT_FACTOR",
     "TIMEOUT_MARGIN_S",
     "TIME_STEP_S",
@@ -86,14 +93,6 @@ __all__ = [
 TIME_STEP_S = 0.01
 #: Constraint solver iterations per step (pymunk's default).
 SOLVER_ITERATIONS = 10
-#: A wheel is on target when its counter is within this many pulses of the
-#: target ...
-ON_TARGET_PULSES = 0.5
-#: ... and it turns slower than this (pulses/s): it is at rest.
-AT_REST_PULSES_S = 1.0
-#: The rays start this far behind the sensors, inside the body, so a sensor pressed
-#: against a wall (contacts overlap by a fraction of a millimetre) still sees it.
-IR_INSET_MM = 2.0
 #: Coefficients of friction of the robot's shell, the walls and the movable
 #: objects (our choice; Chipmunk multiplies the two of a contact: shell on wall 0.3).
 SHELL_FRICTION = 0.3
@@ -101,171 +100,20 @@ WALL_FRICTION = 1.0
 OBJECT_FRICTION = 0.5
 #: A movable object that moved more than this during a command was pushed, mm.
 PUSH_MM = 0.5
+#: The time steps the simulator accepts, seconds: finer steps cost without
+#: changing the answer, coarser ones let contacts tunnel.
+DT_RANGE_S = (1e-4, 0.05)
+#: The longest :meth:`KheperaSim.step` in one call, seconds of simulated time.
+MAX_STEP_S = 600.0
+#: The largest relative move in one :meth:`KheperaSim.move`, pulses (8 m, more
+#: than any arena holds; the wheel routine then runs at most about 80 simulated seconds).
+MAX_MOVE_PULSES = 100_000
+#: The firmware's ranges: wheel counters and targets (32-bit), speeds (``D``,
+#: 127 units of a pulse per 10 ms), pulses/s.
+COUNTER_RANGE = (-(2**31), 2**31 - 1)
+MAX_SPEED_PULSES_S = 127 * SPEED_UNIT_PULSES_S
 _ROBOT_CATEGORY = 0b1
 _ROBOT_COLLISION_TYPE = 1
-_IR_DIST = np.array([d for d, _ in IR_TABLE])
-_IR_VALUE = np.array([v for _, v in IR_TABLE])
-_IR_POS = np.radians(IR_POSITION_DEG)
-_IR_FACE = np.radians(IR_FACING_DEG)
-# The sensors in the body frame: where they sit, which way they look, and where
-# their rays start: IR_INSET_MM behind the sensor along the ray, inside the body
-# (every sensor looks within 22 degrees of straight out).
-_SENSOR_LOCAL = BODY_RADIUS_MM * np.column_stack((np.cos(_IR_POS), np.sin(_IR_POS)))
-_DIR_LOCAL = np.column_stack((np.cos(_IR_FACE), np.sin(_IR_FACE)))
-_START_LOCAL = _SENSOR_LOCAL - IR_INSET_MM * _DIR_LOCAL
-_REACH = IR_RANGE_MM + IR_INSET_MM
-
-WheelSet = Literal["both", "left", "right"]
-
-
-@dataclass(frozen=True)
-class StuckWheels:
-    """Wheels stuck for a span of commands (the paper's uneven floor, §IV).
-
-    While stuck, a wheel cannot turn: a position command times out, the
-    counters are set to the target as always, but the robot has not moved,
-    so the return is perfect.
-
-    Parameters
-    ----------
-    start, stop : int
-        The span of position commands, ``start <= k < stop``, counted from 0
-        (one per :meth:`KheperaSim.move`, or per :meth:`KheperaSim.set_targets`).
-    wheels : {"both", "left", "right"}
-        Which wheels stick.
-
-    Examples
-    --------
-    >>> StuckWheels(1400, 1700)
-    StuckWheels(start=1400, stop=1700, wheels='both')
-    """
-
-    start: int
-    stop: int
-    wheels: WheelSet = "both"
-
-    def __post_init__(self) -> None:
-        if not 0 <= self.start <= self.stop:
-            raise SimulationError(
-                f"a stuck span needs 0 <= start <= stop, got start={self.start}, stop={self.stop}"
-            )
-        if self.wheels not in ("both", "left", "right"):
-            raise SimulationError(f"wheels must be 'both', 'left' or 'right', got {self.wheels!r}")
-
-
-@dataclass(frozen=True)
-class NoiseBurst:
-    """A span of position commands during which the sensor noise is ``sd``.
-
-    Examples
-    --------
-    >>> NoiseBurst(100, 200, sd=30.0).sd
-    30.0
-    """
-
-    start: int
-    stop: int
-    sd: float
-
-    def __post_init__(self) -> None:
-        if not 0 <= self.start <= self.stop:
-            raise SimulationError(
-                f"a noise burst needs 0 <= start <= stop, got start={self.start}, stop={self.stop}"
-            )
-        if not self.sd >= 0:
-            raise SimulationError(f"a noise level must be >= 0, got {self.sd!r}")
-
-
-@dataclass(frozen=True)
-class SimFaults:
-    """Faults to inject into the simulator: stuck wheels and noisy sensors, on spans or at random.
-
-    (Named ``Faults`` before; the emulator's serial-line faults have that name.)
-
-    Parameters
-    ----------
-    stuck : tuple of StuckWheels
-        Fixed spans of commands with stuck wheels.
-    stuck_rate : float
-        Probability, at each position command not already in a random span,
-        that both wheels stick from then on for a random span (drawn from the
-        simulator's seeded generator).
-    stuck_length : tuple of int
-        ``(shortest, longest)`` random span, in commands.
-    noise : tuple of NoiseBurst
-        Spans of commands with a different sensor noise level.
-
-    Examples
-    --------
-    >>> SimFaults(stuck=(StuckWheels(10, 20),)).active_stuck(15)
-    (True, True)
-    >>> SimFaults().active_stuck(15)
-    (False, False)
-    """
-
-    stuck: tuple[StuckWheels, ...] = ()
-    stuck_rate: float = 0.0
-    stuck_length: tuple[int, int] = (100, 300)
-    noise: tuple[NoiseBurst, ...] = ()
-
-    def __post_init__(self) -> None:
-        if not 0.0 <= self.stuck_rate <= 1.0:
-            raise SimulationError(f"stuck_rate must be in [0, 1], got {self.stuck_rate!r}")
-        lo, hi = self.stuck_length
-        if not 1 <= lo <= hi:
-            raise SimulationError(
-                f"stuck_length must be (shortest, longest) with 1 <= shortest <= longest, "
-                f"got {self.stuck_length!r}"
-            )
-
-    def active_stuck(self, command: int) -> tuple[bool, bool]:
-        """Which wheels ``(left, right)`` the fixed spans stick at ``command``.
-
-        Examples
-        --------
-        >>> SimFaults(stuck=(StuckWheels(0, 5, "left"), StuckWheels(3, 4, "right"))).active_stuck(3)
-        (True, True)
-        """
-        left = right = False
-        for span in self.stuck:
-            if span.start <= command < span.stop:
-                left = left or span.wheels != "right"
-                right = right or span.wheels != "left"
-        return (left, right)
-
-    def noise_sd(self, command: int, default: float) -> float:
-        """The sensor noise level at ``command``: the last burst covering it, or ``default``.
-
-        Examples
-        --------
-        >>> SimFaults(noise=(NoiseBurst(0, 5, 20.0),)).noise_sd(3, 3.0)
-        20.0
-        """
-        sd = default
-        for burst in self.noise:
-            if burst.start <= command < burst.stop:
-                sd = burst.sd
-        return sd
-
-
-def _ray_hits(
-    origins: np.ndarray, dirs: np.ndarray, a: np.ndarray, e: np.ndarray, max_t: float
-) -> np.ndarray:
-    """Distance along each ray ``origins + t * dirs`` to the first segment ``a + u * e``, or inf.
-
-    All rays against all segments at once: ``(k, m)`` arrays of the two
-    cross-product solutions, ``0 <= t <= max_t`` and ``0 <= u <= 1``.
-    """
-    dx, dy = dirs[:, 0:1], dirs[:, 1:2]
-    ex, ey = e[:, 0], e[:, 1]
-    aox = a[:, 0] - origins[:, 0:1]
-    aoy = a[:, 1] - origins[:, 1:2]
-    denom = dx * ey - dy * ex
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (aox * ey - aoy * ex) / denom
-        u = (aox * dy - aoy * dx) / denom
-    hit = (t >= 0) & (t <= max_t) & (u >= 0) & (u <= 1)  # NaN (parallel) compares False
-    return np.where(hit, t, np.inf).min(axis=1)
 
 
 def _disc_overlaps(x: float, y: float, radius: float, outline: np.ndarray) -> bool:
@@ -335,6 +183,7 @@ class KheperaSim(Robot):
         timeout_margin: float = TIMEOUT_MARGIN_S,
         record: bool = True,
     ) -> None:
+        seed = _check_seed(seed)
         for name, value in (
             ("dt", dt),
             ("speed_limit", speed_limit),
@@ -344,6 +193,14 @@ class KheperaSim(Robot):
         ):
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
                 raise SimulationError(f"{name} must be a positive number, got {value!r}")
+        if not DT_RANGE_S[0] <= dt <= DT_RANGE_S[1]:
+            raise SimulationError(
+                f"dt must lie in {DT_RANGE_S[0]:g}..{DT_RANGE_S[1]:g} seconds, got {dt!r}"
+            )
+        if isinstance(noise, bool) or not isinstance(noise, int | float):
+            raise SimulationTypeError(f"noise must be a number, got {noise!r}")
+        if faults is not None and not isinstance(faults, SimFaults):
+            raise SimulationTypeError(f"faults must be SimFaults or None, got {faults!r}")
         if not (math.isfinite(noise) and noise >= 0):
             raise SimulationError(f"noise must be a number >= 0, got {noise!r}")
         if not (math.isfinite(timeout_margin) and timeout_margin >= 0):
@@ -363,13 +220,10 @@ class KheperaSim(Robot):
         #: Simulated seconds since the start.
         self.time = 0.0
         self._pending = 0.0
-        self._count = [0.0, 0.0]
-        self._target = [0.0, 0.0]
-        self._set_speed = [0.0, 0.0]
+        self._wheels = WheelController(speed_limit=self.speed_limit, accel=self.accel, dt=self.dt)
         self._cmd = [0.0, 0.0]
         self._speed = (0.0, 0.0)
         self._spin = 0.0
-        self._mode: Literal["position", "speed"] = "position"
         self._commands = 0
         self._stuck = (False, False)
         self._random_stuck_until = 0
@@ -390,8 +244,7 @@ class KheperaSim(Robot):
             wall.friction = WALL_FRICTION
             wall.elasticity = 0.0
             space.add(wall)
-        self._wall_a = np.array([a for a, _ in segs], dtype=float)
-        self._wall_e = np.array([b for _, b in segs], dtype=float) - self._wall_a
+        self._ir = InfraredSensors(segs)
 
         x, y, heading = self.arena.start
         body = pymunk.Body()
@@ -474,18 +327,13 @@ class KheperaSim(Robot):
         (True, (100, 100))
         """
         self._check_open()
-        self._mode = "position"
-        self._target = [float(left), float(right)]
+        left, right = _in_range("target", left, right, COUNTER_RANGE, "pulses")
+        self._wheels.set_targets(left, right)
         k = self._commands
         self._commands += 1
-        left_stuck, right_stuck = self.faults.active_stuck(k)
-        if self.faults.stuck_rate > 0:
-            if k >= self._random_stuck_until and self._rng.random() < self.faults.stuck_rate:
-                lo, hi = self.faults.stuck_length
-                self._random_stuck_until = k + int(self._rng.integers(lo, hi + 1))
-            if k < self._random_stuck_until:
-                left_stuck = right_stuck = True
-        self._stuck = (left_stuck, right_stuck)
+        self._stuck, self._random_stuck_until = self.faults.draw_stuck(
+            k, self._rng, self._random_stuck_until
+        )
 
     def set_speeds(self, left: float, right: float) -> None:
         """Run each wheel at a speed in pulses/s, leaving position control (``D,l,r``).
@@ -502,8 +350,9 @@ class KheperaSim(Robot):
         (488, 488)
         """
         self._check_open()
-        self._mode = "speed"
-        self._set_speed = [float(left), float(right)]
+        limit = (-MAX_SPEED_PULSES_S, MAX_SPEED_PULSES_S)
+        left, right = _in_range("speed", left, right, limit, "pulses/s")
+        self._wheels.set_speeds(left, right)
 
     def stop(self) -> None:
         """Stop both wheels (speed mode, zero speed).
@@ -527,9 +376,8 @@ class KheperaSim(Robot):
         (-5, 7)
         """
         self._check_open()
-        self._count = [float(left), float(right)]
-        if self._mode == "position":
-            self._target = [float(left), float(right)]
+        left, right = _in_range("counter", left, right, COUNTER_RANGE, "pulses")
+        self._wheels.set_counters(left, right)
 
     def targets(self) -> tuple[float, float]:
         """The position controller's targets ``(left, right)``, pulses.
@@ -539,7 +387,8 @@ class KheperaSim(Robot):
         >>> KheperaSim().targets()
         (0.0, 0.0)
         """
-        return (self._target[0], self._target[1])
+        target = self._wheels.target
+        return (target[0], target[1])
 
     @property
     def mode(self) -> Literal["position", "speed"]:
@@ -551,7 +400,7 @@ class KheperaSim(Robot):
         >>> sim.mode, (sim.set_speeds(10, 10), sim.mode)[1]
         ('position', 'speed')
         """
-        return self._mode
+        return self._wheels.mode
 
     def speeds(self) -> tuple[float, float]:
         """The wheels' speeds ``(left, right)`` in pulses/s, as the encoders see them.
@@ -577,16 +426,7 @@ class KheperaSim(Robot):
         >>> sim.set_targets(50, 50); sim.on_target()
         False
         """
-        if self._mode != "position":
-            return False
-        tol = ON_TARGET_PULSES
-        sl, sr = self._wheel_speeds()
-        return (
-            abs(self._target[0] - self._count[0]) <= tol
-            and abs(self._target[1] - self._count[1]) <= tol
-            and abs(sl) <= AT_REST_PULSES_S
-            and abs(sr) <= AT_REST_PULSES_S
-        )
+        return self._wheels.on_target(self._wheel_speeds())
 
     def step(self, seconds: float) -> int:
         """Advance the physics by ``seconds``, in whole time steps; returns how many ran.
@@ -600,8 +440,12 @@ class KheperaSim(Robot):
         10
         """
         self._check_open()
-        if not (math.isfinite(seconds) and seconds >= 0):
-            raise SimulationError(f"seconds must be a finite number >= 0, got {seconds!r}")
+        if isinstance(seconds, bool) or not isinstance(seconds, int | float | np.number):
+            raise SimulationTypeError(f"seconds must be a number, got {seconds!r}")
+        if not 0 <= seconds <= MAX_STEP_S:
+            raise SimulationError(
+                f"seconds must be a number in 0..{MAX_STEP_S:g} (one call), got {seconds!r}"
+            )
         self._pending += seconds
         n = int(self._pending / self.dt + 1e-9)
         self._pending = max(0.0, self._pending - n * self.dt)
@@ -648,7 +492,11 @@ class KheperaSim(Robot):
         """
         for name, m in (("m1", m1), ("m2", m2)):
             if isinstance(m, bool) or not isinstance(m, int | np.integer):
-                raise SimulationError(f"{name} must be an integer number of pulses, got {m!r}")
+                raise SimulationTypeError(f"{name} must be an integer number of pulses, got {m!r}")
+            if abs(m) > MAX_MOVE_PULSES:
+                raise SimulationError(
+                    f"{name} must lie in -{MAX_MOVE_PULSES}..{MAX_MOVE_PULSES} pulses, got {m}"
+                )
         self._check_open()
         start_time = self.time
         before = [b.position for b in self._movables]
@@ -700,7 +548,7 @@ class KheperaSim(Robot):
         >>> sim.move(-100, -100).wheels == sim.wheels() == (-100, -100)
         True
         """
-        return (round(self._count[0]), round(self._count[1]))
+        return self._wheels.wheels()
 
     def proximity(self, *, noiseless: bool = False) -> tuple[int, ...]:
         """The eight proximity readings, 0–1023, with fresh seeded noise at each call.
@@ -718,11 +566,8 @@ class KheperaSim(Robot):
         >>> sim.proximity()[2:4]  # the front pair, about 21 mm from the wall
         (429, 429)
         """
-        values = np.interp(self.ray_distances(), _IR_DIST, _IR_VALUE, right=IR_AMBIENT)
         sd = self.faults.noise_sd(max(self._commands - 1, 0), self.noise)
-        if sd > 0 and not noiseless:
-            values = values + self._rng.normal(0.0, sd, values.shape)
-        return tuple(int(v) for v in np.clip(np.rint(values), 0, IR_MAX))
+        return self._ir.readings(self.ray_distances(), sd=sd, rng=self._rng, noiseless=noiseless)
 
     def close(self) -> None:
         """Release the physics space; later commands raise :class:`SimulationError`.
@@ -849,7 +694,7 @@ class KheperaSim(Robot):
         ((8, 2), [-1.0, 0.0])
         """
         rot, centre = self._frame()
-        return _SENSOR_LOCAL @ rot + centre, _DIR_LOCAL @ rot
+        return self._ir.rays(rot, centre)
 
     def ray_distances(self, *, method: Literal["arrays", "pymunk"] = "arrays") -> np.ndarray:
         """Distance from each sensor to the first thing it sees, mm; ``inf`` beyond range.
@@ -876,33 +721,13 @@ class KheperaSim(Robot):
         (67.549, True)
         """
         rot, centre = self._frame()
-        starts = _START_LOCAL @ rot + centre
-        dirs = _DIR_LOCAL @ rot
-        reach = _REACH
-        if method == "arrays":
-            a, e = self._wall_a, self._wall_e
-            if self._movables:
-                parts_a, parts_e = [a], [e]
-                for body, verts, edges in zip(
-                    self._movables, self._movable_verts, self._movable_edges, strict=True
-                ):
-                    c, s = math.cos(body.angle), math.sin(body.angle)
-                    m_rot = np.array([[c, s], [-s, c]])
-                    p = body.position
-                    parts_a.append(verts @ m_rot + (p.x, p.y))
-                    parts_e.append(edges @ m_rot)
-                a, e = np.concatenate(parts_a), np.concatenate(parts_e)
-            t = _ray_hits(starts, dirs, a, e, reach)
-        elif method == "pymunk":
-            t = np.full(len(starts), np.inf)
-            for i, (s, d) in enumerate(zip(starts.tolist(), dirs.tolist(), strict=True)):
-                end = (s[0] + reach * d[0], s[1] + reach * d[1])
-                hit = self._space.segment_query_first((s[0], s[1]), end, 0.0, self._rays_filter)
-                if hit is not None:
-                    t[i] = hit.alpha * reach
-        else:
-            raise SimulationError(f"method must be 'arrays' or 'pymunk', got {method!r}")
-        return np.maximum(t - IR_INSET_MM, 0.0)
+        movables = list(zip(self._movables, self._movable_verts, self._movable_edges, strict=True))
+
+        def query(start: tuple[float, float], end: tuple[float, float]) -> float | None:
+            hit = self._space.segment_query_first(start, end, 0.0, self._rays_filter)
+            return None if hit is None else float(hit.alpha)
+
+        return self._ir.distances(rot, centre, movables, method=method, query=query)
 
     # --- internals ------------------------------------------------------------------
     def _check_open(self) -> None:
@@ -930,32 +755,12 @@ class KheperaSim(Robot):
         self._spin = body.angular_velocity
         self._speed = ((forward - spin) / PULSE_MM, (forward + spin) / PULSE_MM)
 
-    def _wheel_command(self, wheel: int, measured: float) -> float:
-        """The position controller of one wheel: the next commanded speed, pulses/s."""
-        dt = self.dt
-        # Chipmunk moves a body with its current velocity before it solves the
-        # constraints, so the counter after this step is already decided: plan
-        # from where the wheel will be.
-        error = self._target[wheel] - (self._count[wheel] + measured * dt)
-        # The profile accelerates from the wheel's measured speed, so a wheel that
-        # was blocked starts its next move from rest.
-        want = math.copysign(min(self.speed_limit, math.sqrt(2.0 * self.accel * abs(error))), error)
-        dv = self.accel * dt
-        cmd = min(max(want, measured - dv), measured + dv)
-        if abs(error) <= abs(cmd) * dt or abs(error) <= 1e-9:
-            cmd = error / dt
-        return cmd
-
     def _tick(self) -> None:
         body = self._body
         p0 = body.position
         th0 = body.angle
         ml, mr = self._speed
-        if self._mode == "position":
-            cl = self._wheel_command(0, ml)
-            cr = self._wheel_command(1, mr)
-        else:
-            cl, cr = self._set_speed
+        cl, cr = self._wheels.command((ml, mr))
         if self._stuck[0]:
             cl = 0.0
         if self._stuck[1]:
@@ -975,13 +780,16 @@ class KheperaSim(Robot):
         hm = (th0 + th1) / 2
         forward = (p1.x - p0.x) * math.cos(hm) + (p1.y - p0.y) * math.sin(hm)
         turn = (th1 - th0) * WHEEL_BASE_MM / 2
-        self._count[0] += (forward - turn) / PULSE_MM
-        self._count[1] += (forward + turn) / PULSE_MM
+        self._wheels.advance(forward, turn)
         self._measure_speeds()
 
 
-#: Old names kept for one release: ``Faults`` (the emulator's serial faults have the name).
-_DEPRECATED = {"Faults": ("SimFaults", SimFaults)}
+#: Old names kept for one release: ``Faults`` (the emulator's serial faults have the
+#: name) and ``ON_TARGET_PULSES`` (the serial driver's looser tolerance has it).
+_DEPRECATED = {
+    "Faults": ("SimFaults", SimFaults),
+    "ON_TARGET_PULSES": ("TARGET_TOLERANCE_PULSES", TARGET_TOLERANCE_PULSES),
+}
 
 
 def __getattr__(name: str) -> Any:
@@ -994,3 +802,31 @@ def __getattr__(name: str) -> Any:
         )
         return value
     raise AttributeError(f"module 'robot.sim' has no attribute {name!r}")
+
+
+def _check_seed(seed: Any) -> int | None:
+    if seed is None:
+        return None
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+        raise SimulationTypeError(f"seed must be a non-negative integer or None, got {seed!r}")
+    if seed < 0:
+        raise SimulationError(f"seed must be a non-negative integer or None, got {seed}")
+    return int(seed)
+
+
+def _in_range(
+    what: str, left: Any, right: Any, bounds: tuple[float, float], unit: str
+) -> tuple[float, float]:
+    """``(left, right)`` as floats, or an error: finite, within the firmware's ``bounds``."""
+    out = []
+    for side, value in (("left", left), ("right", right)):
+        if isinstance(value, bool) or not isinstance(value, int | float | np.number):
+            raise SimulationTypeError(f"the {side} {what} must be a number, got {value!r}")
+        v = float(value)
+        if not bounds[0] <= v <= bounds[1]:  # NaN fails too
+            raise SimulationError(
+                f"the {side} {what} must be a finite number in {bounds[0]:g}..{bounds[1]:g} "
+                f"{unit}, got {value!r}"
+            )
+        out.append(v)
+    return out[0], out[1]
