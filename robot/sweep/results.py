@@ -86,6 +86,23 @@ def _records(path: Path) -> tuple[list[list[str]], bool]:
     return records, True
 
 
+class _Writer:
+    """Rows ended by ``\\n``; a row with a ``\\r`` in a value is written fully quoted.
+
+    (The csv module quotes only the line terminator's characters, ``\\n``
+    here, and a bare ``\\r`` would end the record when it is read back.)
+    """
+
+    def __init__(self, file: IO[str]) -> None:
+        self._plain = csv.writer(file, lineterminator="\n")
+        self._quoted = csv.writer(file, lineterminator="\n", quoting=csv.QUOTE_ALL)
+
+    def writerow(self, row: Iterable[Any]) -> None:
+        row = list(row)
+        quoted = any("\r" in value for value in row if isinstance(value, str))
+        (self._quoted if quoted else self._plain).writerow(row)
+
+
 def latest_rows(rows: Iterable[Mapping[str, str]]) -> dict[str, Mapping[str, str]]:
     return {row["key"]: row for row in rows}
 
@@ -104,7 +121,7 @@ class ResultsFile:
             self._file.seek(0)
             first = self._file.readline()
             self._file.seek(0, os.SEEK_END)
-            self._writer = csv.writer(self._file, lineterminator="\n")
+            self._writer = _Writer(self._file)
             if not first:
                 self._writer.writerow(header)
                 self._file.flush()
@@ -138,7 +155,9 @@ class ResultsFile:
         logger.warning("%s: dropping an incomplete last row", self.path)
         self._file.seek(0)
         self._file.truncate(0)
-        csv.writer(self._file, lineterminator="\n").writerows(records)
+        writer = _Writer(self._file)
+        for record in records:
+            writer.writerow(record)
         self._file.flush()
 
     def write(self, run: SweepRun, record: Mapping[str, Any]) -> None:

@@ -9,13 +9,14 @@ serial emulator drives, the options and errors, and the pictures.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
 
 from lts.errors import ReversibilityError
 from robot.arenas import Arena, Movable, get_arena, rectangle
-from robot.errors import ArenaError, RobotError, SimulationError
+from robot.errors import ArenaError, RobotError, SimulationError, SimulationTypeError
 from robot.interface import (
     A1,
     A2,
@@ -39,7 +40,7 @@ from robot.khepera2 import (
     ir_value,
     profile_time,
 )
-from robot.sim import KheperaSim, NoiseBurst, SimFaults, StuckWheels
+from robot.sim import MAX_MOVE_PULSES, KheperaSim, NoiseBurst, SimFaults, StuckWheels
 
 REVERSE = {A1: A3, A2: A4, A5: A6, A3: A1, A4: A2, A6: A5}
 NOISE_SD = 3.0
@@ -521,6 +522,67 @@ class TestErrors:
         mine = rectangle(150, 150, name="mine")
         monkeypatch.setitem(arenas.ARENAS, "mine", mine)
         assert KheperaSim("mine").arena is mine is get_arena("mine")
+
+
+class TestBoundedCommands:
+    """Non-finite or out-of-range commands are errors, and no call runs unbounded."""
+
+    @pytest.mark.parametrize(
+        "call",
+        [
+            lambda sim: sim.set_speeds(math.nan, 0),
+            lambda sim: sim.set_speeds(0, math.inf),
+            lambda sim: sim.set_speeds(10**6, 0),
+            lambda sim: sim.set_targets(math.nan, math.nan),
+            lambda sim: sim.set_targets(2**40, 0),
+            lambda sim: sim.set_counters(0, -math.inf),
+            lambda sim: sim.move(10**12, 0),
+            lambda sim: sim.step(1e9),
+            lambda sim: sim.step(math.nan),
+            lambda sim: sim.step(-1.0),
+        ],
+    )
+    def test_refused_and_the_state_is_unchanged(self, call: Any) -> None:
+        sim = KheperaSim("I", seed=0, noise=0.0)
+        before = (sim.pose(), sim.wheels(), sim.targets(), sim.mode, sim.proximity())
+        with pytest.raises(SimulationError, match="must"):
+            call(sim)
+        assert (sim.pose(), sim.wheels(), sim.targets(), sim.mode, sim.proximity()) == before
+
+    @pytest.mark.parametrize(
+        "call", [lambda sim: sim.set_speeds("1", 0), lambda sim: sim.step("1")]
+    )
+    def test_a_wrong_type_is_also_a_type_error(self, call: Any) -> None:
+        with pytest.raises(SimulationTypeError):
+            call(KheperaSim("I"))
+        assert issubclass(SimulationTypeError, TypeError)
+
+    def test_the_largest_move_is_allowed_and_ends(self) -> None:
+        sim = KheperaSim("I", seed=0, noise=0.0)
+        assert sim.move(
+            MAX_MOVE_PULSES, MAX_MOVE_PULSES
+        ).stalled  # into the wall, then it times out
+        with pytest.raises(SimulationError, match="must lie in"):
+            sim.move(MAX_MOVE_PULSES + 1, 0)
+
+    @pytest.mark.parametrize("dt", [1e-9, 0.5, math.inf])
+    def test_a_time_step_out_of_range(self, dt: float) -> None:
+        with pytest.raises(SimulationError, match="dt must"):
+            KheperaSim("I", dt=dt)
+
+    @pytest.mark.parametrize(("seed", "kind"), [(-1, SimulationError), (1.5, TypeError),
+                                                  ("7", TypeError), (True, TypeError)])  # fmt: skip
+    def test_bad_seeds(self, seed: object, kind: type[Exception]) -> None:
+        with pytest.raises(kind, match="seed must be a non-negative integer"):
+            KheperaSim("I", seed=seed)  # type: ignore[arg-type]
+
+    def test_old_names_still_work_with_a_warning(self) -> None:
+        import robot.sim
+
+        with pytest.warns(DeprecationWarning, match="SimFaults"):
+            assert robot.sim.Faults is SimFaults
+        with pytest.warns(DeprecationWarning, match="TARGET_TOLERANCE_PULSES"):
+            assert robot.sim.ON_TARGET_PULSES == 0.5
 
 
 # --- pictures ------------------------------------------------------------------------

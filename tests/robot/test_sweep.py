@@ -336,6 +336,40 @@ class TestWithoutDask:
 
 
 class TestResume:
+    @pytest.mark.parametrize(
+        "value", ["a\u2028b", "a\x0cb", "a\x1eb", "a\x85b", "a\rb", "a\r\nb", 'q"u,o\nte']
+    )
+    def test_strings_that_break_lines_survive_and_resume(
+        self, tmp_path: Path, probe: Any, value: str
+    ) -> None:
+        config = small_config(grid={"delta": [1, 2], "label": [value, "plain"]})
+        first = run_sweep(
+            config, out=tmp_path, run=probe.metrics, scheduler="synchronous", plot=False
+        )
+        assert (first.ran, first.failed) == (config.size, 0)
+        rows = read_results(tmp_path / "results.csv")
+        assert len(rows) == config.size
+        assert {row["label"] for row in rows} == {value, "plain"}
+        again = run_sweep(
+            config, out=tmp_path, run=probe.metrics, scheduler="synchronous", plot=False
+        )
+        assert (again.ran, again.skipped) == (0, config.size)  # nothing runs twice
+
+    def test_a_row_cut_inside_a_quoted_value_is_run_again(self, tmp_path: Path, probe: Any) -> None:
+        config = small_config(grid={"delta": [1, 2], "label": ["two\nlines"]})
+        run_sweep(config, out=tmp_path, run=probe.metrics, scheduler="synchronous", plot=False)
+        results = tmp_path / "results.csv"
+        text = results.read_bytes()
+        cut = text.rindex(b"two\nlines") + len(b"two\n")  # inside the last row's quoted value
+        results.write_bytes(text[:cut])
+        assert len(read_results(results)) == config.size - 1
+        result = run_sweep(
+            config, out=tmp_path, run=probe.metrics, scheduler="synchronous", plot=False
+        )
+        assert result.ran == 1
+        assert read_results(results)[:-1] == read_results(results)[: config.size - 1]
+        assert len(read_results(results)) == config.size
+
     def test_failed_runs_are_kept_and_retried_only_on_request(
         self, tmp_path: Path, probe: Any
     ) -> None:
