@@ -20,9 +20,12 @@ action the model knows nothing about (no memory within ``δ``) counts as
 unknown, not as a coin toss (:func:`cautious`): the walk prefers the actions
 known to be reversible.
 
-:func:`run_config` runs one whole configuration from a plain mapping and
-returns scalar metrics; it is the unit of work of the reproduction and of
-parameter sweeps.
+Responsibility: the paper's model, the motion routine and censoring. One
+whole configuration from a plain mapping — its keys and validation, its run
+(:func:`~robot.configuration.run_experiment`) and its scalar metrics
+(:func:`~robot.configuration.run_config`, the unit of work of parameter
+sweeps) — is :mod:`robot.configuration`'s; those names are reachable here
+too.
 
 The experiment only talks to the :class:`~robot.interface.Robot` interface,
 so it runs unchanged in the simulator and on a serial robot.
@@ -30,8 +33,7 @@ so it runs unchanged in the simulator and on a serial robot.
 
 from __future__ import annotations
 
-import os
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -39,11 +41,10 @@ import numpy as np
 
 from lts.metrics import manhattan
 from reversibility.empirical import ReversibilityLearner
-from reversibility.errors import OptionError, check_option
 from reversibility.holding import Reversibility
 from reversibility.model import ModelBase, ReversibilityModel, Shift
 from robot.errors import RobotError
-from robot.evaluation import accuracy_at, per_100, score_rows
+from robot.evaluation import per_100
 from robot.interface import A1, A2, A3, A4, A5, A6, ACTIONS_1D, ACTIONS_2D, Action, Robot
 from robot.logs import LogRow, LogWriter
 from robot.qlearning import QLearner, reward
@@ -53,7 +54,6 @@ __all__ = [
     "DEFAULT_DELTA",
     "DEFAULT_EPS",
     "ExperimentError",
-    "ExperimentResult",
     "LearningRun",
     "WalkResult",
     "cautious",
@@ -63,9 +63,6 @@ __all__ = [
     "motion_routine",
     "paper_model",
     "refined_model",
-    "run_config",
-    "run_experiment",
-    "scalar_metrics",
 ]
 
 #: The action sets by name (paper §III.A).
@@ -248,7 +245,7 @@ class LearningRun:
         return per_100(self.stalls, len(self.rows))
 
 
-def _check_steps(steps: Any, name: str = "steps", *, allow_zero: bool = False) -> int:
+def check_steps(steps: Any, name: str = "steps", *, allow_zero: bool = False) -> int:
     if isinstance(steps, bool) or not isinstance(steps, int | np.integer):
         raise ExperimentError(f"{name} must be an integer, got {steps!r}")
     if steps < 0 or (steps == 0 and not allow_zero):
@@ -323,7 +320,7 @@ def motion_routine(
     >>> [r.phase for r in run.rows][:4], len(run.learner)
     (['forward', 'reverse', 'random', 'forward'], 3)
     """
-    steps = _check_steps(steps)
+    steps = check_steps(steps)
     acts = tuple(actions)
     R = paper_model(acts) if model is None else model
     tests = _tests_of(R, acts)
@@ -501,7 +498,7 @@ def censored_walk(
     >>> blind.collisions > 0, careful.collisions
     (True, 0)
     """
-    steps = _check_steps(steps)
+    steps = check_steps(steps)
     acts = tuple(actions)
     rng = np.random.default_rng(seed)
     out = WalkResult()
@@ -549,257 +546,26 @@ def censored_walk(
     return out
 
 
-# --- one configuration, from a plain mapping ----------------------------------------
-
-#: The keys :func:`run_config` accepts, with their defaults.
-CONFIG_DEFAULTS: dict[str, Any] = {
-    "arena": "I",
-    "actions": "1d",
-    "steps": 3000,
-    "delta": DEFAULT_DELTA,
-    "eps": DEFAULT_EPS,
-    "model": "paper",  # or "symmetric": a rule for every action of the set
-    "censor_steps": 0,  # actions of each censoring phase; 0 = none
-    "censor_with": "reversibility",  # or "q"
-    "sim": {},  # keyword options of robot.sim.KheperaSim (noise, faults, ...)
-    "log": None,  # a folder: write run-<seed>.csv (and the walks) there
-    "stuck": (),  # (start, stop) spans of the learning run's actions with stuck wheels
-}
-
-
-def _resolve(config: Mapping[str, Any]) -> dict[str, Any]:
-    unknown = sorted(set(config) - set(CONFIG_DEFAULTS))
-    if unknown:
-        raise ExperimentError(
-            f"unknown configuration keys {unknown}; expected some of {sorted(CONFIG_DEFAULTS)}"
-        )
-    c = {**CONFIG_DEFAULTS, **config}
-    try:
-        check_option("actions", c["actions"], ACTION_SETS)
-        check_option("model", c["model"], ("paper", "symmetric"))
-        check_option("censor_with", c["censor_with"], ("reversibility", "q"))
-    except OptionError as err:
-        raise ExperimentError(str(err)) from err
-    c["steps"] = _check_steps(c["steps"])
-    c["censor_steps"] = _check_steps(c["censor_steps"], "censor_steps", allow_zero=True)
-    for name in ("delta", "eps"):
-        v = c[name]
-        if isinstance(v, bool) or not isinstance(v, int | float) or not v >= 0:
-            raise ExperimentError(f"{name} must be a non-negative number, got {v!r}")
-    if not isinstance(c["sim"], Mapping):
-        raise ExperimentError(f"sim must be a mapping of simulator options, got {c['sim']!r}")
-    spans = []
-    for span in c["stuck"]:
-        ok = isinstance(span, Sequence) and len(span) == 2
-        ok = ok and all(isinstance(x, int) and not isinstance(x, bool) for x in span)
-        if not ok or not 0 <= span[0] <= span[1]:
-            raise ExperimentError(
-                f"stuck must hold (start, stop) pairs with 0 <= start <= stop, got {span!r}"
-            )
-        spans.append((int(span[0]), int(span[1])))
-    c["stuck"] = tuple(spans)
-    return c
-
-
-@dataclass
-class ExperimentResult:
-    """Everything one configuration produced: the run, the walks, and where the logs went."""
-
-    config: dict[str, Any]
-    seed: int
-    run: LearningRun
-    censored: WalkResult | None = None
-    uncensored: WalkResult | None = None
-    logs: list[str] = field(default_factory=list)
-
-
-def run_experiment(
-    config: Mapping[str, Any],
-    *,
-    seed: int,
-    progress: Callable[[int], None] | None = None,
-    robot_factory: Callable[..., Robot] | None = None,
-) -> ExperimentResult:
-    """Run one configuration: the learning run, then (if configured) both walks.
-
-    The censored and the uncensored walks each start from a fresh robot made
-    with the same seed (the same starting pose) and draw the same action
-    orders, so the only difference between them is the censoring.
-
-    Parameters
-    ----------
-    config : mapping
-        Keys of :data:`CONFIG_DEFAULTS`.
-    seed : int
-    progress : callable, optional
-        Called with ``1`` after every action.
-    robot_factory : callable, optional
-        ``robot_factory(arena, seed=..., **sim)``; default :func:`make_robot`.
-
-    Examples
-    --------
-    >>> r = run_experiment({"arena": "II", "steps": 60, "censor_steps": 20}, seed=1)
-    >>> len(r.run.rows), len(r.censored.rows), len(r.uncensored.rows)
-    (60, 20, 20)
-    """
-    c = _resolve(config)
-    factory = make_robot if robot_factory is None else robot_factory
-    acts = ACTION_SETS[c["actions"]]
-    R = paper_model(acts, symmetric=c["model"] == "symmetric")
-    folder = None if c["log"] is None else os.fspath(c["log"])
-    logs: list[str] = []
-
-    def writer(name: str) -> LogWriter | None:
-        if folder is None:
-            return None
-        path = os.path.join(folder, f"{name}-{seed}.csv")
-        logs.append(path)
-        return LogWriter(path)
-
-    learning_sim = dict(c["sim"])
-    if c["stuck"]:  # the paper's uneven floor (§IV), in the learning run only
-        from robot.sim import SimFaults, StuckWheels
-
-        learning_sim["faults"] = SimFaults(stuck=tuple(StuckWheels(a, b) for a, b in c["stuck"]))
-    robot = factory(c["arena"], seed=seed, **learning_sim)
-    log = writer("run")
-    try:
-        run = motion_routine(
-            robot,
-            actions=acts,
-            model=R,
-            steps=c["steps"],
-            seed=seed,
-            delta=c["delta"],
-            eps=c["eps"],
-            log=log,
-            progress=progress,
-        )
-    finally:
-        if log is not None:
-            log.close()
-        robot.close()
-    result = ExperimentResult(c, seed, run, logs=logs)
-    if c["censor_steps"]:
-        learner = run.learner if c["censor_with"] == "reversibility" else run.qlearner
-        for name, predictor in (("censored", cautious(learner.explain)), ("uncensored", None)):
-            robot = factory(c["arena"], seed=seed, **c["sim"])
-            log = writer(name)
-            try:
-                walk = censored_walk(
-                    robot,
-                    actions=acts,
-                    steps=c["censor_steps"],
-                    predictor=predictor,
-                    seed=seed + 1,
-                    log=log,
-                    progress=progress,
-                )
-            finally:
-                if log is not None:
-                    log.close()
-                robot.close()
-            setattr(result, name, walk)
-    return result
-
-
-def scalar_metrics(result: ExperimentResult) -> dict[str, Any]:
-    """Scalar metrics of one configuration's result (see :func:`run_config`).
-
-    (Named ``metrics`` before; "metrics" is also the list of names a sweep collects.)
-
-    Examples
-    --------
-    >>> m = scalar_metrics(run_experiment({"arena": "II", "steps": 120}, seed=0))
-    >>> m["steps"], m["stalls_per_100"] == 100 * m["stalls"] / 120
-    (120, True)
-    """
-    out: dict[str, Any] = {
-        "steps": len(result.run.rows),
-        "stalls": result.run.stalls,
-        "stalls_per_100": result.run.stalls_per_100,
-        "outside_model": result.run.outside_model,
-    }
-    for learner, key in (("reversibility", "rev"), ("q", "q")):
-        for forward_only, scope in ((True, "forward"), (False, "all")):
-            scores = score_rows(result.run.rows, learner=learner, forward_only=forward_only)
-            for at in (*REPORT_AT, "last"):
-                for balanced, kind in ((False, "accuracy"), (True, "balanced_accuracy")):
-                    v = accuracy_at(scores, at, balanced=balanced)
-                    out[f"{key}_{scope}_{kind}_{at}"] = None if v is None else float(v)
-    # The short names the sweeps use: the reversibility learner on forward actions.
-    for at in (*REPORT_AT, "last"):
-        out[f"accuracy_{at}"] = out[f"rev_forward_accuracy_{at}"]
-        out[f"balanced_accuracy_{at}"] = out[f"rev_forward_balanced_accuracy_{at}"]
-    if result.censored is not None and result.uncensored is not None:
-        out["collisions_per_100_censored"] = result.censored.collisions_per_100
-        out["collisions_per_100_uncensored"] = result.uncensored.collisions_per_100
-        out["suppressed_per_100"] = result.censored.suppressed_per_100
-        out["forced"] = result.censored.forced
-        out["unknown"] = result.censored.unknown
-    return out
-
-
-def run_config(config: Mapping[str, Any], *, seed: int) -> dict[str, Any]:
-    """Run one configuration and return its scalar metrics (picklable, deterministic).
-
-    Parameters
-    ----------
-    config : mapping
-        Any of the keys of :data:`CONFIG_DEFAULTS`: ``arena``, ``actions``
-        (``"1d"``/``"2d"``), ``steps``, ``delta``, ``eps``, ``model``
-        (``"paper"``/``"symmetric"``), ``censor_steps`` (``0``: no censoring
-        phase), ``censor_with`` (``"reversibility"``/``"q"``), ``sim``
-        (options of the simulator: ``noise``, ``faults``, …), ``log`` (a
-        folder for the CSV logs, or ``None``), ``stuck`` (``(start, stop)``
-        spans of the learning run's actions during which both wheels are
-        stuck: the paper's uneven floor).
-    seed : int
-        The same seed gives the same numbers.
-
-    Returns
-    -------
-    dict
-        ``accuracy_{300,1000,2000,last}`` and ``balanced_accuracy_…`` of the
-        reversibility learner on forward actions, the same for both learners
-        on forward and on all actions (``rev_forward_accuracy_300``,
-        ``q_all_balanced_accuracy_last``, …; ``None`` when the run is too
-        short), ``stalls``, ``stalls_per_100`` and, with a censoring phase,
-        ``collisions_per_100_censored``/``_uncensored``,
-        ``suppressed_per_100``, ``unknown`` and ``forced``.
-
-    Raises
-    ------
-    ExperimentError
-        On an unknown key or a bad value.
-    robot.errors.ArenaError
-        On an unknown arena.
-
-    Examples
-    --------
-    >>> m = run_config({"arena": "II", "steps": 300}, seed=0)
-    >>> m["steps"], m["accuracy_300"] is not None, m["accuracy_1000"]
-    (300, True, None)
-    >>> m == run_config({"arena": "II", "steps": 300}, seed=0)
-    True
-    """
-    return scalar_metrics(run_experiment(config, seed=seed))
-
-
 #: Old names kept for one release: ``Run`` (a sweep has runs too) and ``metrics``
 #: (also the names a sweep collects).
-_DEPRECATED = {"Run": ("LearningRun", LearningRun), "metrics": ("scalar_metrics", scalar_metrics)}
+_DEPRECATED = {"Run": "LearningRun", "metrics": "scalar_metrics"}
+#: Names that moved to :mod:`robot.configuration`, reachable here as before.
+_MOVED = ("CONFIG_DEFAULTS", "ExperimentResult", "run_config", "run_experiment", "scalar_metrics")
 
 
 def __getattr__(name: str) -> Any:
     if name in _DEPRECATED:
         import warnings
 
-        new, value = _DEPRECATED[name]
+        new = _DEPRECATED[name]
         warnings.warn(
             f"robot.experiment.{name} is deprecated; use robot.experiment.{new}",
             DeprecationWarning,
             stacklevel=2,
         )
-        return value
+        return LearningRun if new == "LearningRun" else __getattr__(new)
+    if name in _MOVED:
+        from robot import configuration
+
+        return getattr(configuration, name)
     raise AttributeError(f"module 'robot.experiment' has no attribute {name!r}")

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from robot.configuration import run_experiment
 from robot.errors import RobotError
 from robot.evaluation import WINDOW, score_rows
 from robot.experiment import (
@@ -38,7 +39,6 @@ from robot.experiment import (
     WHEEL_INDICES,
     paper_model,
     refined_model,
-    run_experiment,
 )
 from robot.interface import ACTIONS_1D, ACTIONS_2D
 from robot.logs import read_log

@@ -178,10 +178,26 @@ class TestCommandLine:
 
 def _logs(folder: Path) -> tuple[Path, Path]:
     """A learning run's log and a censoring walk's log, small."""
-    from robot.experiment import run_experiment
+    from robot.configuration import run_experiment
 
     result = run_experiment(
         {"arena": "II", "steps": 120, "censor_steps": 10, "log": str(folder / "logs")}, seed=0
     )
     run, walk = (Path(p) for p in result.logs[:2])
     return run, walk
+
+
+def test_no_lower_package_names_the_robot_package() -> None:
+    """lts ← reversibility ← refinement ← robot: the arrows point one way (SPEC §3)."""
+    import re
+
+    root = Path(__file__).resolve().parents[2]
+    pattern = re.compile(r"import robot|from robot|\brobot\.[a-z_]|['\"]robot['\"]|:mod:`robot")
+    found = [
+        f"{path.relative_to(root)}:{n}"
+        for package in ("lts", "reversibility", "refinement")
+        for path in sorted((root / package).rglob("*.py"))
+        for n, line in enumerate(path.read_text().splitlines(), 1)
+        if pattern.search(line)
+    ]
+    assert found == []
