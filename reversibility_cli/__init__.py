@@ -28,9 +28,30 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
-#: When the command line started, on the monotonic clock: the reproduction
-#: measures its wall time from here, as ``/usr/bin/time`` does from the start.
-STARTED = time.monotonic()
+
+def _process_start() -> float:
+    """When this process started, as a :func:`time.monotonic` reading.
+
+    On Linux from the kernel's record of the start (``/proc/self/stat``, in
+    clock ticks since boot), so that interpreter start-up and imports count,
+    as they do for ``/usr/bin/time``; elsewhere, now.
+    """
+    now = time.monotonic()
+    try:
+        import os
+        from pathlib import Path
+
+        stat = Path("/proc/self/stat").read_text()
+        ticks = int(stat[stat.rindex(")") + 2 :].split()[19])
+        age = time.clock_gettime(time.CLOCK_BOOTTIME) - ticks / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError, AttributeError):
+        return now
+    return now - age if 0 <= age < 3600 else now
+
+
+#: When the command started, on the monotonic clock: the reproduction measures
+#: its wall time from here, as ``/usr/bin/time`` does from the start.
+STARTED = _process_start()
 
 __all__ = [
     "EXIT_ERROR",
