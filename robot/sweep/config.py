@@ -134,7 +134,6 @@ class SweepConfig:
 
     Examples
     --------
-    >>> from robot.sweep import *
     >>> config = SweepConfig(grid={"delta": [50, 100]}, seeds=range(2), metrics=["accuracy_last"])
     >>> config.grid, config.seeds, config.size
     ({'delta': (50, 100)}, (0, 1), 4)
@@ -273,7 +272,6 @@ def load_config(source: str | os.PathLike[str] | Mapping[str, Any]) -> SweepConf
 
     Examples
     --------
-    >>> from robot.sweep import *
     >>> import pathlib, tempfile
     >>> with tempfile.TemporaryDirectory() as tmp:
     ...     path = pathlib.Path(tmp, "s.toml")

@@ -65,8 +65,8 @@ def plot_sensitivity(
 
     Examples
     --------
-    >>> from robot.sweep import *
     >>> import pathlib, tempfile
+    >>> from robot.sweep import expand
     >>> config = SweepConfig(grid={"d": [1, 2]}, seeds=[0, 1], metrics=["m"])
     >>> rows = [{"key": r.key, "status": "ok", "m": str(r.seed)} for r in expand(config)]
     >>> with tempfile.TemporaryDirectory() as tmp:

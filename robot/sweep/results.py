@@ -49,7 +49,6 @@ def read_results(path: str | os.PathLike[str]) -> list[dict[str, str]]:
 
     Examples
     --------
-    >>> from robot.sweep import *
     >>> import pathlib, tempfile
     >>> with tempfile.TemporaryDirectory() as tmp:
     ...     path = pathlib.Path(tmp, "results.csv")

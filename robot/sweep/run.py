@@ -56,7 +56,6 @@ class SweepResult:
 
     Examples
     --------
-    >>> from robot.sweep import *
     >>> import tempfile
     >>> config = SweepConfig(grid={}, seeds=[0, 1], metrics=["m"])
     >>> with tempfile.TemporaryDirectory() as tmp:
@@ -137,7 +136,6 @@ def run_sweep(
 
     Examples
     --------
-    >>> from robot.sweep import *
     >>> import tempfile
     >>> def run(params, *, seed):
     ...     return {"score": params["delta"] / 10 + seed}

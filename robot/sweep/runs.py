@@ -33,7 +33,6 @@ def run_key(params: Mapping[str, Any], seed: int) -> str:
 
     Examples
     --------
-    >>> from robot.sweep import *
     >>> run_key({"delta": 50, "eps": 10}, 0) == run_key({"eps": 10, "delta": 50}, 0)
     True
     >>> run_key({"delta": 50}, 0) == run_key({"delta": 50}, 1)
@@ -61,7 +60,6 @@ class SweepRun:
 
     Examples
     --------
-    >>> from robot.sweep import *
     >>> run = expand(SweepConfig(grid={"eps": [10]}, seeds=[7], metrics=["m"]))[0]
     >>> run.point, run.seed, run.params, run.key == run_key({"eps": 10}, 7)
     ((('eps', 10),), 7, {'eps': 10}, True)
@@ -78,7 +76,6 @@ def expand(config: SweepConfig) -> list[SweepRun]:
 
     Examples
     --------
-    >>> from robot.sweep import *
     >>> config = SweepConfig(grid={"d": [1, 2]}, seeds=[0, 1], metrics=["m"], base={"a": "I"})
     >>> [(run.point, run.seed) for run in expand(config)]
     [((('d', 1),), 0), ((('d', 2),), 0), ((('d', 1),), 1), ((('d', 2),), 1)]

@@ -39,7 +39,6 @@ def mean_ci(values: Sequence[float], *, level: float = CI_LEVEL) -> tuple[float,
 
     Examples
     --------
-    >>> from robot.sweep import *
     >>> [round(x, 3) for x in mean_ci([1.0, 2.0, 3.0])]
     [2.0, -0.484, 4.484]
     >>> mean_ci([5.0])
@@ -76,7 +75,6 @@ class SummaryRow:
 
     Examples
     --------
-    >>> from robot.sweep import *
     >>> config = SweepConfig(grid={"d": [1]}, seeds=[0], metrics=["m"])
     >>> rows = [{"key": expand(config)[0].key, "status": "ok", "m": "0.5"}]
     >>> summarize(config, rows)
@@ -130,7 +128,6 @@ def summarize(
 
     Examples
     --------
-    >>> from robot.sweep import *
     >>> config = SweepConfig(grid={"d": [1]}, seeds=[0, 1], metrics=["m"])
     >>> rows = [{"key": r.key, "status": "ok", "m": str(r.seed)} for r in expand(config)]
     >>> row = summarize(config, rows)[0]
