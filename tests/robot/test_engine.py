@@ -206,6 +206,44 @@ class TestSweep:
         # Nothing ran after the kill: the rerun executed exactly the missing runs.
         assert len(marker.read_text().splitlines()) == executed + 12 - recorded
 
+    def test_sigint_exits_130_and_the_rerun_resumes(self, tmp_path: Path) -> None:
+        (tmp_path / "hygiene_probe.py").write_text(PROBE)
+        config = tmp_path / "sweep.toml"
+        config.write_text(
+            '[sweep]\nseeds = 3\nmetrics = ["m"]\nout = "out"\nrun = "hygiene_probe:slow"\n'
+            "[grid]\nd = [1, 2, 3, 4]\n"
+        )
+        env = {
+            "PYTHONPATH": os.pathsep.join([str(tmp_path), os.environ.get("PYTHONPATH", "")]),
+            "PROBE_MARKER": str(tmp_path / "marker.txt"),
+            "PROBE_SLEEP": "0.5",
+        }
+        command = [sys.executable, "-m", "reversibility_cli", "sweep", str(config), "--no-plot"]
+        process = start([*command, "--workers", "2"], env=env, cwd=tmp_path)
+        results = tmp_path / "out" / "results.csv"
+        try:
+            wait_for_lines(results, 3, process)
+            os.kill(process.pid, signal.SIGINT)
+            _, err = process.communicate(timeout=60)
+            assert wait_until_gone(process.pid) == []
+        finally:
+            cleanup(process)
+        text = err.decode()
+        assert process.returncode == 130 and "Traceback" not in text
+        assert text.strip().splitlines()[-1].startswith("reversibility sweep: interrupted")
+        recorded = len(results.read_text().splitlines()) - 1
+        finished = subprocess.run(
+            [*command, "--no-progress"],
+            env={**os.environ, **env, "PROBE_SLEEP": "0"},
+            cwd=tmp_path,
+            capture_output=True,
+            text=True,
+            timeout=120,
+            check=False,
+        )
+        assert finished.returncode == 0, finished.stderr
+        assert f"{recorded} recorded before, {12 - recorded} ran now" in finished.stdout
+
 
 class TestEngine:
     def test_a_failed_run_propagates_in_every_executor(self) -> None:

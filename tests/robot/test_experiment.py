@@ -246,3 +246,22 @@ def test_in_the_simulator_the_refinement_fails_on_the_stalls() -> None:
     assert len(stalled) >= 10
     assert failed <= stalled  # in 1D every failure is a stall
     assert len(failed) >= 0.8 * len(stalled)  # and most stalls are seen (not those within ε)
+
+
+def test_old_names_are_deprecated_aliases() -> None:
+    import robot.experiment
+    import robot.reproduce
+    import robot.sweep
+    from robot.configuration import run_config, scalar_metrics
+    from robot.experiment import LearningRun
+    from robot.sweep import SweepRun
+
+    with pytest.warns(DeprecationWarning, match="LearningRun"):
+        assert robot.experiment.Run is LearningRun
+    with pytest.warns(DeprecationWarning, match="scalar_metrics"):
+        assert robot.experiment.metrics is scalar_metrics
+    with pytest.warns(DeprecationWarning, match="SweepRun"):
+        assert robot.sweep.Run is SweepRun
+    with pytest.warns(DeprecationWarning, match="summary_document"):
+        robot.reproduce.summarize([], robot.reproduce.QUICK)
+    assert robot.experiment.run_config is run_config  # moved, not renamed: no warning
