@@ -136,3 +136,22 @@ def register(sub: Any) -> None:
         help="irreversible pairs to list, 0 for none (default: %(default)s)",
     )
     check.set_defaults(func=_check)
+
+
+#: Names of the command line that moved to :mod:`reversibility_cli`, kept here
+#: for one release (deprecated).
+_MOVED = ("main", "build_parser", "EXIT_OK", "EXIT_ERROR", "EXIT_USAGE", "FORMAL_COMMANDS")
+
+
+def __getattr__(name: str) -> Any:
+    if name in _MOVED:
+        import importlib
+        import warnings
+
+        warnings.warn(
+            f"reversibility.cli.{name} is deprecated; use reversibility_cli.{name}",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return getattr(importlib.import_module("reversibility_cli"), name)
+    raise AttributeError(f"module 'reversibility.cli' has no attribute {name!r}")

@@ -201,3 +201,13 @@ def test_no_lower_package_names_the_robot_package() -> None:
         if pattern.search(line)
     ]
     assert found == []
+
+
+def test_the_old_entry_point_is_a_deprecated_alias(capsys: pytest.CaptureFixture[str]) -> None:
+    from reversibility import cli
+
+    with pytest.warns(DeprecationWarning, match="reversibility_cli.main"):
+        old_main = cli.main
+    assert old_main is main
+    assert old_main(["check", "--example", "door"]) == EXIT_OK
+    assert "example door" in capsys.readouterr().out
