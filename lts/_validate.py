@@ -4,8 +4,8 @@ Every public function checks its arguments here before any work, so that a
 misuse raises an :class:`~lts.LtsError` saying what was expected and what
 came, and a wrong *type* an :class:`~lts.LtsTypeError` (also a
 :class:`TypeError`). The module is private to the library, its names are
-not: :mod:`reversibility`, :mod:`refinement` and :mod:`robot` import them
-too, so that one kind of value is checked one way everywhere.
+not: the packages above :mod:`lts` import them too, so that one kind of
+value is checked one way everywhere.
 
 Examples
 --------

@@ -538,25 +538,38 @@ def add_check_options(parser: argparse.ArgumentParser) -> None:
     (True, ['counter'], 3, False)
     """
     parser.add_argument(
-        "--witness", action="store_true", help="print a shortest trace to each irreversible pair"
+        "--witness",
+        action="store_true",
+        help="print a shortest trace to each irreversible pair (default: off)",
     )
-    parser.add_argument("--json", action="store_true", help="print the report as JSON")
-    parser.add_argument("--dot", metavar="OUT", help="write the world as Graphviz DOT")
-    parser.add_argument("--png", metavar="OUT", help="draw the world as a PNG (small worlds)")
+    parser.add_argument(
+        "--json", action="store_true", help="print the report as JSON (default: off)"
+    )
+    parser.add_argument(
+        "--dot", metavar="OUT", help="write the world as Graphviz DOT (default: none)"
+    )
+    parser.add_argument(
+        "--png", metavar="OUT", help="draw the world as a PNG, small worlds (default: none)"
+    )
     from reversibility.examples import SYSTEMS
 
     parser.add_argument(
         "--system",
         action="append",
         choices=sorted(SYSTEMS),
-        help="a system given as code (reversibility.examples), explored with lts.explore",
+        help="a system given as code (reversibility.examples), explored with lts.explore "
+        "(repeatable; default: none)",
     )
-    parser.add_argument("--max-states", type=int, help="bound on explored states (--system)")
-    parser.add_argument("--max-depth", type=int, help="bound on explored depth (--system)")
+    parser.add_argument(
+        "--max-states", type=int, help="bound on explored states, with --system (default: none)"
+    )
+    parser.add_argument(
+        "--max-depth", type=int, help="bound on explored depth, with --system (default: none)"
+    )
     parser.add_argument(
         "--fail-on-irreversible",
         action="store_true",
-        help="exit with status 3 when a reachable pair is irreversible",
+        help="exit with status 3 when a reachable pair is irreversible (default: off)",
     )
 
 

@@ -63,7 +63,7 @@ __all__ = ["MASKED", "UNKNOWN", "ReversibilityShield", "ShieldError", "default_k
 MASKED = ("replace", "refuse")
 #: How the learned shield treats an action its learner knows nothing about
 #: (no memory within ``δ``): ``"allow"`` it, or be ``"cautious"`` as the
-#: paper's censoring (:func:`robot.experiment.cautious`): allow unknown
+#: paper's censoring (the robot experiment's cautious walk): allow unknown
 #: actions only where no action is known to be reversible.
 UNKNOWN = ("allow", "cautious")
 #: Masks the learned shield keeps between two new memories.

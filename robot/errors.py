@@ -14,12 +14,15 @@ from lts.errors import ReversibilityError
 __all__ = [
     "ArenaError",
     "CommandRejected",
+    "EngineError",
     "LinkError",
     "PortError",
     "ProtocolError",
     "ProtocolTimeout",
     "RobotError",
     "SimulationError",
+    "SimulationTypeError",
+    "SweepError",
 ]
 
 
@@ -155,5 +158,36 @@ class PortError(LinkError, SerialException, ValueError):
     --------
     >>> err = PortError("cannot open 'bogus://x': no handler for the scheme 'bogus'")
     >>> isinstance(err, ProtocolError), isinstance(err, ValueError)
+    (True, True)
+    """
+
+
+class EngineError(RobotError, ValueError):
+    """A batch of runs that cannot be run: a bad scheduler, a dead worker (:mod:`robot.engine`).
+
+    Examples
+    --------
+    >>> issubclass(EngineError, ValueError)
+    True
+    """
+
+
+class SweepError(EngineError):
+    """A sweep that is not well described, or that cannot be run (:mod:`robot.sweep`).
+
+    Examples
+    --------
+    >>> from lts.errors import ReversibilityError
+    >>> issubclass(SweepError, ReversibilityError)
+    True
+    """
+
+
+class SimulationTypeError(SimulationError, TypeError):
+    """A simulator command or option of the wrong type (a string for a speed, a float seed).
+
+    Examples
+    --------
+    >>> issubclass(SimulationTypeError, TypeError), issubclass(SimulationTypeError, SimulationError)
     (True, True)
     """

@@ -31,10 +31,12 @@ SOURCES = [
     if ".venv" not in p.parts
 ]
 #: Entry points are conventionally called ``main``.
-MAY_REPEAT = {"main"}
-#: Robot names that mean two things today; the robot side of issue 13 renames
-#: them. Remove each from this set when its rename is merged.
-ROBOT_PENDING = {"Faults", "Run", "register", "summarize"}
+#: ``main`` and ``register`` (a subcommand module's hook into the one parser)
+#: are one protocol that several modules implement.
+MAY_REPEAT = {"main", "register"}
+#: Old names kept as deprecated aliases for one release, beside the new name
+#: of another module: ``robot.reproduce.summarize`` (now ``summary_document``).
+ROBOT_PENDING = {"summarize"}
 
 
 def _private(name: str) -> bool:

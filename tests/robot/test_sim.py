@@ -9,13 +9,14 @@ serial emulator drives, the options and errors, and the pictures.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
 
 from lts.errors import ReversibilityError
 from robot.arenas import Arena, Movable, get_arena, rectangle
-from robot.errors import ArenaError, RobotError, SimulationError
+from robot.errors import ArenaError, RobotError, SimulationError, SimulationTypeError
 from robot.interface import (
     A1,
     A2,
@@ -39,7 +40,7 @@ from robot.khepera2 import (
     ir_value,
     profile_time,
 )
-from robot.sim import Faults, KheperaSim, NoiseBurst, StuckWheels
+from robot.sim import MAX_MOVE_PULSES, KheperaSim, NoiseBurst, SimFaults, StuckWheels
 
 REVERSE = {A1: A3, A2: A4, A5: A6, A3: A1, A4: A2, A6: A5}
 NOISE_SD = 3.0
@@ -224,7 +225,7 @@ class TestPushing:
 # --- 1. stuck wheels: a stall whose return is perfect (paper §IV) -----------------------
 class TestStuckWheels:
     def test_stuck_wheels_stall_but_return_perfectly(self) -> None:
-        faults = Faults(stuck=(StuckWheels(1, 3),))
+        faults = SimFaults(stuck=(StuckWheels(1, 3),))
         sim = KheperaSim("I", seed=0, noise=0.0, faults=faults)
         assert not sim.move(*A1).stalled  # command 0: the wheels turn
         start, pose = sim.state(), sim.pose()
@@ -238,7 +239,9 @@ class TestStuckWheels:
         assert not sim.move(*A1).stalled  # command 3: free again
 
     def test_one_stuck_wheel_pivots_about_it(self) -> None:
-        sim = KheperaSim("I", seed=0, noise=0.0, faults=Faults(stuck=(StuckWheels(0, 1, "left"),)))
+        sim = KheperaSim(
+            "I", seed=0, noise=0.0, faults=SimFaults(stuck=(StuckWheels(0, 1, "left"),))
+        )
         result = sim.move(*A1)
         assert result.stalled  # the left wheel never reaches its target
         x, y, th = sim.pose()
@@ -250,7 +253,7 @@ class TestStuckWheels:
 
     def test_random_stuck_spans_are_seeded(self) -> None:
         def stalls(seed: int) -> list[bool]:
-            faults = Faults(stuck_rate=0.05, stuck_length=(5, 10))
+            faults = SimFaults(stuck_rate=0.05, stuck_length=(5, 10))
             sim = KheperaSim("I", seed=seed, faults=faults)
             return [sim.move(*(A1 if k % 2 == 0 else A3)).stalled for k in range(200)]
 
@@ -260,7 +263,7 @@ class TestStuckWheels:
         assert 5 <= sum(first) <= 150  # open space: every stall is a stuck span
 
     def test_noise_bursts_change_the_noise_level(self) -> None:
-        sim = KheperaSim("I", seed=0, noise=1.0, faults=Faults(noise=(NoiseBurst(1, 2, 40.0),)))
+        sim = KheperaSim("I", seed=0, noise=1.0, faults=SimFaults(noise=(NoiseBurst(1, 2, 40.0),)))
         sim.move(*A1)
         quiet = np.array([sim.proximity() for _ in range(50)])
         sim.move(*A3)
@@ -274,9 +277,9 @@ class TestStuckWheels:
         with pytest.raises(SimulationError, match="'both', 'left' or 'right'"):
             StuckWheels(0, 1, "middle")  # type: ignore[arg-type]
         with pytest.raises(SimulationError, match="stuck_rate"):
-            Faults(stuck_rate=1.5)
+            SimFaults(stuck_rate=1.5)
         with pytest.raises(SimulationError, match="stuck_length"):
-            Faults(stuck_length=(0, 3))
+            SimFaults(stuck_length=(0, 3))
         with pytest.raises(SimulationError, match="noise level"):
             NoiseBurst(0, 1, -1.0)
 
@@ -355,7 +358,7 @@ class TestInfrared:
 
 # --- 2. determinism -----------------------------------------------------------------
 def _run(arena: str, seed: int, n: int = 150) -> list[tuple[object, ...]]:
-    faults = Faults(stuck_rate=0.02, stuck_length=(3, 8))
+    faults = SimFaults(stuck_rate=0.02, stuck_length=(3, 8))
     sim = KheperaSim(arena, seed=seed, faults=faults)
     rng = np.random.default_rng(seed)
     out: list[tuple[object, ...]] = []
@@ -519,6 +522,67 @@ class TestErrors:
         mine = rectangle(150, 150, name="mine")
         monkeypatch.setitem(arenas.ARENAS, "mine", mine)
         assert KheperaSim("mine").arena is mine is get_arena("mine")
+
+
+class TestBoundedCommands:
+    """Non-finite or out-of-range commands are errors, and no call runs unbounded."""
+
+    @pytest.mark.parametrize(
+        "call",
+        [
+            lambda sim: sim.set_speeds(math.nan, 0),
+            lambda sim: sim.set_speeds(0, math.inf),
+            lambda sim: sim.set_speeds(10**6, 0),
+            lambda sim: sim.set_targets(math.nan, math.nan),
+            lambda sim: sim.set_targets(2**40, 0),
+            lambda sim: sim.set_counters(0, -math.inf),
+            lambda sim: sim.move(10**12, 0),
+            lambda sim: sim.step(1e9),
+            lambda sim: sim.step(math.nan),
+            lambda sim: sim.step(-1.0),
+        ],
+    )
+    def test_refused_and_the_state_is_unchanged(self, call: Any) -> None:
+        sim = KheperaSim("I", seed=0, noise=0.0)
+        before = (sim.pose(), sim.wheels(), sim.targets(), sim.mode, sim.proximity())
+        with pytest.raises(SimulationError, match="must"):
+            call(sim)
+        assert (sim.pose(), sim.wheels(), sim.targets(), sim.mode, sim.proximity()) == before
+
+    @pytest.mark.parametrize(
+        "call", [lambda sim: sim.set_speeds("1", 0), lambda sim: sim.step("1")]
+    )
+    def test_a_wrong_type_is_also_a_type_error(self, call: Any) -> None:
+        with pytest.raises(SimulationTypeError):
+            call(KheperaSim("I"))
+        assert issubclass(SimulationTypeError, TypeError)
+
+    def test_the_largest_move_is_allowed_and_ends(self) -> None:
+        sim = KheperaSim("I", seed=0, noise=0.0)
+        assert sim.move(
+            MAX_MOVE_PULSES, MAX_MOVE_PULSES
+        ).stalled  # into the wall, then it times out
+        with pytest.raises(SimulationError, match="must lie in"):
+            sim.move(MAX_MOVE_PULSES + 1, 0)
+
+    @pytest.mark.parametrize("dt", [1e-9, 0.5, math.inf])
+    def test_a_time_step_out_of_range(self, dt: float) -> None:
+        with pytest.raises(SimulationError, match="dt must"):
+            KheperaSim("I", dt=dt)
+
+    @pytest.mark.parametrize(("seed", "kind"), [(-1, SimulationError), (1.5, TypeError),
+                                                  ("7", TypeError), (True, TypeError)])  # fmt: skip
+    def test_bad_seeds(self, seed: object, kind: type[Exception]) -> None:
+        with pytest.raises(kind, match="seed must be a non-negative integer"):
+            KheperaSim("I", seed=seed)  # type: ignore[arg-type]
+
+    def test_old_names_still_work_with_a_warning(self) -> None:
+        import robot.sim
+
+        with pytest.warns(DeprecationWarning, match="SimFaults"):
+            assert robot.sim.Faults is SimFaults
+        with pytest.warns(DeprecationWarning, match="TARGET_TOLERANCE_PULSES"):
+            assert robot.sim.ON_TARGET_PULSES == 0.5
 
 
 # --- pictures ------------------------------------------------------------------------
