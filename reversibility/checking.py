@@ -339,6 +339,7 @@ def check(
     eps: float = 0.0,
     eps_prime: float = 0.0,
     max_length: int | None = None,
+    threshold: float | None = None,
     initial: Any = None,
 ) -> CheckReport:
     """Classify the pairs reachable from the initial states, with shortest witnesses.
@@ -348,7 +349,7 @@ def check(
     G : networkx.MultiDiGraph
         The world, e.g. from :func:`lts.explore` (whose ``G.graph["frontier"]``
         is honoured) or :func:`lts.read_aut`.
-    reverses, pair, hold, metric, eps, eps_prime, max_length
+    reverses, pair, hold, metric, eps, eps_prime, max_length, threshold
         The definition, as for :func:`~reversibility.classify`.
     initial : state or collection of states, optional
         Where witnesses start; defaults to ``G.graph["initial"]``, and to
@@ -455,7 +456,9 @@ strong holding, reverses=actions)
         "eps": eps,
         "eps_prime": eps_prime,
     }
-    answers: dict[tuple[Any, Any], bool] = classify(H, **options, max_length=max_length)
+    answers: dict[tuple[Any, Any], bool] = classify(
+        H, **options, max_length=max_length, threshold=threshold
+    )
     verdicts: dict[tuple[Any, Any], bool | None] = {}
     touching = _reaching(H, frontier) if frontier else set()
     order = {x: i for i, x in enumerate(parent)}
@@ -472,6 +475,8 @@ strong holding, reverses=actions)
         verdicts[s, a] = verdict
     if max_length is not None:
         options["max_length"] = max_length
+    if threshold is not None:
+        options["threshold"] = threshold
     return CheckReport(
         H,
         verdicts=verdicts,
@@ -625,6 +630,8 @@ strong holding, reverses=actions)
     options: dict[str, Any] = {"pair": args.pair, "hold": args.hold, "reverses": args.reverses}
     if getattr(args, "max_length", None) is not None:
         options["max_length"] = args.max_length
+    if getattr(args, "threshold", None) is not None:
+        options["threshold"] = args.threshold
     report = check(G, **options)
     if args.json:
         print(json.dumps({"world": label, **report.to_dict()}, default=repr))

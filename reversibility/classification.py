@@ -69,6 +69,7 @@ def classify_reference(
     eps: float = 0.0,
     eps_prime: float = 0.0,
     max_length: int | None = None,
+    threshold: float | None = None,
 ) -> dict[tuple[Any, Any], bool]:
     """The per-pair reference: :func:`~reversibility.is_reversible` for each enabled pair.
 
@@ -80,7 +81,7 @@ def classify_reference(
     ----------
     G : networkx.MultiDiGraph
         The world.
-    reverses, pair, hold, metric, eps, eps_prime, max_length
+    reverses, pair, hold, metric, eps, eps_prime, max_length, threshold
         As for :func:`classify`.
 
     Returns
@@ -111,6 +112,7 @@ def classify_reference(
             eps=eps,
             eps_prime=eps_prime,
             max_length=max_length,
+            threshold=threshold,
         )
         for s, a in enabled_pairs(G)
     }
@@ -127,6 +129,7 @@ def classify(
     eps: float = ...,
     eps_prime: float = ...,
     max_length: int | None = ...,
+    threshold: float | None = ...,
 ) -> npt.NDArray[np.bool_]: ...
 
 
@@ -141,6 +144,7 @@ def classify(
     eps: float = ...,
     eps_prime: float = ...,
     max_length: int | None = ...,
+    threshold: float | None = ...,
 ) -> dict[tuple[Any, Any], bool]: ...
 
 
@@ -154,6 +158,7 @@ def classify(
     eps: float = 0.0,
     eps_prime: float = 0.0,
     max_length: int | None = None,
+    threshold: float | None = None,
 ) -> dict[tuple[Any, Any], bool] | npt.NDArray[np.bool_]:
     """Whether each enabled pair ``(s, a)`` of ``G`` is reversible.
 
@@ -178,6 +183,11 @@ def classify(
     max_length : int, optional
         Used by ``reverses="sequences"`` with ``hold="strong"``; with single
         actions or a model it must stay ``None``.
+    threshold : float, optional
+        Required by ``reverses="probability"`` (a pair is reversible when
+        the best probability of getting back after it is at least
+        ``threshold``, :func:`~reversibility.reversibility_probability`);
+        otherwise it must stay ``None``.
 
     Returns
     -------
@@ -240,6 +250,7 @@ def classify(
         eps=eps,
         eps_prime=eps_prime,
         max_length=max_length,
+        threshold=threshold,
     )
     if isinstance(G, CompiledLTS):
         return kind.classify(G, d, None)
@@ -259,6 +270,7 @@ def is_reversible(
     eps: float = 0.0,
     eps_prime: float = 0.0,
     max_length: int | None = None,
+    threshold: float | None = None,
 ) -> bool:
     """Whether the state-action pair ``(s, a)`` is reversible (SPEC §2.4).
 
@@ -285,6 +297,9 @@ def is_reversible(
     max_length : int, optional
         Used by ``reverses="sequences"`` with ``hold="strong"``; otherwise it
         must stay ``None``.
+    threshold : float, optional
+        Required by ``reverses="probability"``: the least probability of
+        getting back that counts; otherwise it must stay ``None``.
 
     Returns
     -------
@@ -335,5 +350,6 @@ def is_reversible(
         eps=eps,
         eps_prime=eps_prime,
         max_length=max_length,
+        threshold=threshold,
     )
     return kind.answer(G, s, a, d)

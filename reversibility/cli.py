@@ -115,6 +115,14 @@ def register(sub: Any) -> None:
         help="bound on reverse sequences, with --reverses sequences (default: no bound)",
     )
     check.add_argument(
+        "--threshold",
+        type=float,
+        default=None,
+        metavar="P",
+        help="with --reverses probability: the least probability of getting back that "
+        "counts as reversible (default: none)",
+    )
+    check.add_argument(
         "--show",
         type=_count,
         default=20,

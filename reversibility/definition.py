@@ -40,6 +40,7 @@ __all__ = [
     "Pair",
     "check_budget",
     "check_length",
+    "check_threshold",
 ]
 
 Pair = Literal["strong", "weak"]
@@ -121,6 +122,60 @@ def check_budget(budget: Any) -> int:
     return int(budget)
 
 
+def check_threshold(threshold: Any, *, required: bool, kind: str) -> float | None:
+    """Validate ``threshold``: a probability in ``[0, 1]`` where the kind needs one, else ``None``.
+
+    Parameters
+    ----------
+    threshold : object
+        The value given.
+    required : bool
+        Whether the kind answers "reversible with probability at least
+        ``threshold``".
+    kind : str
+        The kind's name, for the message.
+
+    Returns
+    -------
+    float or None
+        The threshold as a float, or ``None`` where it does not apply.
+
+    Raises
+    ------
+    OptionError
+        On a missing, misplaced or out-of-range threshold (an
+        :class:`~reversibility.errors.OptionTypeError` for a non-number).
+
+    Examples
+    --------
+    >>> check_threshold(0.9, required=True, kind="probability")
+    0.9
+    >>> check_threshold(None, required=False, kind="actions") is None
+    True
+    >>> check_threshold(1.5, required=True, kind="probability")
+    Traceback (most recent call last):
+    ...
+    reversibility.errors.OptionError: threshold=1.5 must be a probability in [0, 1]
+    """
+    if not required:
+        if threshold is not None:
+            raise OptionError(
+                f"threshold={threshold!r} only applies to reverses='probability'; "
+                f"reverses={kind!r} answers yes or no"
+            )
+        return None
+    if threshold is None:
+        raise OptionError(
+            f"threshold is required for reverses={kind!r}: the least probability of getting "
+            "back that counts as reversible (1.0 for almost surely)"
+        )
+    if isinstance(threshold, bool) or not isinstance(threshold, int | float):
+        raise OptionTypeError(f"threshold={threshold!r} must be a probability in [0, 1]")
+    if not 0.0 <= threshold <= 1.0:  # also refuses nan
+        raise OptionError(f"threshold={threshold!r} must be a probability in [0, 1]")
+    return float(threshold)
+
+
 @dataclass(frozen=True)
 class Kind:
     """One kind of reverse: its options and its two entry points.
@@ -149,13 +204,21 @@ class Kind:
         transitions only (single-action reverses); ``"paths"``, everything
         reachable from them. :func:`~reversibility.check` decides which
         answers a truncated exploration can settle by it.
+    pairs : tuple of str
+        The accepted values of ``pair`` (all of :data:`PAIRS` by default).
+    threshold : {"none", "required"}
+        ``"required"``: the kind answers "reversible with probability at
+        least ``threshold``" and needs it; ``"none"``: it must stay ``None``.
+    tolerances : bool
+        Whether ``metric``, ``eps`` and ``eps_prime`` apply; a kind without
+        them accepts only the defaults (exact returns, every outcome).
 
     Examples
     --------
     >>> from reversibility.kinds import KINDS
     >>> [(k.name, k.holds) for k in KINDS.values()]  # doctest: +NORMALIZE_WHITESPACE
     [('actions', ('strong', 'weak')), ('sequences', ('strong', 'weak')),
-     ('strategies', ('weak', 'strong', 'strong-cyclic'))]
+     ('strategies', ('weak', 'strong', 'strong-cyclic')), ('probability', ('strong',))]
     """
 
     name: str
@@ -165,6 +228,9 @@ class Kind:
     classify: Callable[[CompiledLTS, Definition, nx.MultiDiGraph | None], npt.NDArray[np.bool_]]
     answer: Callable[[Any, Any, Any, Definition], bool]
     reach: Literal["step", "paths"] = "paths"
+    pairs: tuple[Pair, ...] = PAIRS
+    threshold: Literal["none", "required"] = "none"
+    tolerances: bool = True
 
 
 @dataclass(frozen=True)
@@ -193,6 +259,9 @@ class Definition:
         The length bound of a conformant search (sequences, strong holding).
     budget : int
         Belief states each conformant search may store.
+    threshold : float or None
+        With ``kind="probability"``, the least probability of getting back
+        that counts as reversible, in ``[0, 1]``; ``None`` for other kinds.
 
     Examples
     --------
@@ -216,6 +285,7 @@ class Definition:
     eps_prime: float = 0.0
     max_length: int | None = None
     budget: int = DEFAULT_BUDGET
+    threshold: float | None = None
 
     @classmethod
     def build(
@@ -230,6 +300,7 @@ class Definition:
         eps_prime: Any = 0.0,
         max_length: Any = None,
         budget: Any = DEFAULT_BUDGET,
+        threshold: Any = None,
     ) -> Definition:
         """Validate the options of one question of ``kind`` and freeze them.
 
@@ -239,10 +310,17 @@ class Definition:
             On a value that is not accepted, with the message users get from
             every public function (an :class:`OptionTypeError` for a wrong type).
         """
-        check_option("pair", pair, PAIRS)
+        check_option("pair", pair, kind.pairs)
         check_option("hold", hold, kind.holds)
         e = check_tolerance("eps", eps)
         ep = check_tolerance("eps_prime", eps_prime)
+        if not kind.tolerances and (metric is not None or e != 0.0 or ep != 0.0):
+            raise OptionError(
+                f"reverses={kind.name!r} answers for exact returns: metric, eps and eps_prime "
+                f"must keep their defaults (None, 0, 0), got metric={metric!r}, eps={e!r}, "
+                f"eps_prime={ep!r}"
+            )
+        p = check_threshold(threshold, required=kind.threshold == "required", kind=kind.name)
         bound = check_length("max_length", max_length, required=False)
         if kind.length == "strong":
             if hold == "strong" and bound is None:
@@ -270,6 +348,7 @@ class Definition:
             eps_prime=ep,
             max_length=bound,
             budget=check_budget(budget),
+            threshold=p,
         )
 
     @property

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from reversibility import pairs, returns, reversals
+from reversibility import pairs, probabilistic, returns, reversals
 from reversibility.definition import (
     DEFAULT_BUDGET,
     PAIRS,
@@ -33,6 +33,7 @@ KINDS: dict[str, Kind] = {
         pairs.KIND,
         reversals.KIND,
         returns.KIND,
+        probabilistic.KIND,
     )
 }
 #: The accepted string values of ``reverses=``; a model is accepted as well.
@@ -91,6 +92,7 @@ def define(
     eps_prime: Any = 0.0,
     max_length: Any = None,
     budget: Any = DEFAULT_BUDGET,
+    threshold: Any = None,
 ) -> tuple[Kind, Definition]:
     """The kind and the validated definition of one question (the public options, once).
 
@@ -98,7 +100,7 @@ def define(
     ----------
     reverses : str or ModelBase
         The kind of reverse (a model selects ``"actions"``).
-    pair, hold, metric, eps, eps_prime, max_length, budget
+    pair, hold, metric, eps, eps_prime, max_length, budget, threshold
         The options of :func:`~reversibility.classify` and
         :func:`~reversibility.classify_sequences`.
 
@@ -130,4 +132,5 @@ def define(
         eps_prime=eps_prime,
         max_length=max_length,
         budget=budget,
+        threshold=threshold,
     )

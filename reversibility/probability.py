@@ -50,6 +50,7 @@ __all__ = [
     "Regions",
     "StateValues",
     "expected_return_time",
+    "pair_return_probability",
     "probability_regions",
     "return_probability",
     "reversibility_probability",
@@ -1309,6 +1310,95 @@ def reversibility_probability(
             bound = max(bound, res.bound)
             _pairs_of_source(mdp, values, s, comp, local, res.values)
     return PairProbabilities(values, labels, bound, method)
+
+
+def pair_return_probability(
+    G: nx.MultiDiGraph | CompiledLTS,
+    s: Hashable,
+    a: Hashable,
+    *,
+    precision: float = DEFAULT_PRECISION,
+) -> float:
+    """The probability of getting back to ``s`` after ``a`` there: one pair of
+    :func:`reversibility_probability`, computed locally.
+
+    Parameters
+    ----------
+    G : networkx.MultiDiGraph or CompiledLTS
+        The world; its edges carry ``prob``.
+    s, a : hashable
+        The pair. An action not enabled at ``s`` gives ``0.0`` (nothing to
+        undo, as :func:`~reversibility.is_reversible` says ``False``).
+    precision : float
+        The absolute error allowed, as for :func:`return_probability`.
+
+    Returns
+    -------
+    float
+        ``Σ_t P(t | s, a) · P_t[reach s]`` with the best return policy;
+        exactly ``1.0`` when every outcome returns almost surely and exactly
+        ``0.0`` when none can return (both decided by graph fixpoints).
+
+    Raises
+    ------
+    LtsError
+        If ``s`` is not a state of ``G``.
+    ProbabilityError
+        On a missing ``prob`` or probabilities that do not sum to 1.
+
+    See Also
+    --------
+    reversibility_probability : Every pair at once.
+    return_probability : From every state to a set of targets.
+
+    Notes
+    -----
+    For a graph only the part reachable from ``s`` is compiled, ``O(n_s +
+    m_s)`` plus one :func:`return_probability` solve on it.
+
+    Examples
+    --------
+    >>> import lts
+    >>> G = lts.from_transitions([(0, "go", 1), (1, "back", 0), (0, "jump", 2), (0, "jump", 0)])
+    >>> for u, v, k, d in G.edges(keys=True, data=True):
+    ...     d["prob"] = 0.5 if k == "jump" else 1.0
+    >>> pair_return_probability(G, 0, "go"), pair_return_probability(G, 0, "jump")
+    (1.0, 0.5)
+    """
+    if isinstance(G, CompiledLTS):
+        C = G
+    else:
+        lts.check_world(G)
+        if not _is_state_of_graph(G, s):
+            raise lts.LtsError(f"state {s!r} is not a state of the world")
+        reach = nx.descendants(G, s) | {s}
+        C = lts.compile(G if len(reach) == G.number_of_nodes() else G.subgraph(reach).copy())
+    i = C.state_index(s)
+    try:
+        j = C.action_index(a)
+    except lts.LtsError:
+        return 0.0
+    lo, hi = int(C.out_ptr[i]), int(C.out_ptr[i + 1])
+    here = np.flatnonzero(C.act[lo:hi] == j) + lo
+    if len(here) == 0:
+        return 0.0
+    back = return_probability(C, {s}, precision=precision).array
+    ts = C.dst[here]
+    r = back[ts]
+    r[ts == i] = 1.0
+    if np.all(r == 1.0):
+        return 1.0
+    if not np.any(r > 0.0):
+        return 0.0
+    prob = np.asarray(C.prob, dtype=np.float64)  # return_probability checked it
+    return min(max(float(np.dot(prob[here], r)), _ABOVE_ZERO), _BELOW_ONE)
+
+
+def _is_state_of_graph(G: nx.MultiDiGraph, s: Any) -> bool:
+    try:
+        return s in G
+    except TypeError:
+        return False
 
 
 def _batched_within(sub: _Mdp, targets: IndexArray, k: int) -> FloatArray:

@@ -113,6 +113,25 @@ def goal_states(world: nx.MultiDiGraph) -> frozenset[Hashable]:
     )
 
 
+def _condition_on_no_goal(rest: nx.MultiDiGraph, entering: set[tuple[Hashable, Any]]) -> None:
+    """Renormalise ``prob`` of the pairs that lost their goal outcomes (in place).
+
+    A pair judged on its other outcomes alone is, in an MDP, the pair
+    conditioned on not entering a goal: its remaining probabilities are
+    divided by their sum, so that a probability threshold stays meaningful.
+    Worlds without ``prob`` are left as they are.
+    """
+    for s, a in entering:
+        if s not in rest:
+            continue
+        edges = [keys[a] for keys in rest.succ[s].values() if a in keys]
+        if not edges or any("prob" not in d for d in edges):
+            continue
+        total = sum(float(d["prob"]) for d in edges)
+        for d in edges:
+            d["prob"] = float(d["prob"]) / total
+
+
 class ReversibilityShield(gymnasium.Wrapper):
     """Mask the actions of a Discrete environment that are not known to be reversible.
 
@@ -125,7 +144,7 @@ class ReversibilityShield(gymnasium.Wrapper):
     world : networkx.MultiDiGraph, optional
         The exact world; its states are what ``key``/``state_of`` give, its
         actions are ``labels``.
-    reverses, pair, hold, metric, eps, eps_prime, max_length
+    reverses, pair, hold, metric, eps, eps_prime, max_length, threshold
         The definition, as for :func:`reversibility.classify` (exact shield).
     learner : ReversibilityLearner, optional
         The paper's learner (learned shield). Its states are what
@@ -199,6 +218,7 @@ class ReversibilityShield(gymnasium.Wrapper):
         eps: float = 0.0,
         eps_prime: float = 0.0,
         max_length: int | None = None,
+        threshold: float | None = None,
         learner: ReversibilityLearner | None = None,
         reverse_pairs: Mapping[Hashable, Hashable] | None = None,
         learn: bool = True,
@@ -244,6 +264,7 @@ class ReversibilityShield(gymnasium.Wrapper):
                 "eps": eps,
                 "eps_prime": eps_prime,
                 "max_length": max_length,
+                "threshold": threshold,
             }
             self._table = self._exact_table(world, options)
         #: Actions seen to enter a goal, by state (learned shield): always allowed.
@@ -269,6 +290,7 @@ class ReversibilityShield(gymnasium.Wrapper):
             rest = world.copy()
             rest.remove_edges_from([(s, t, a) for s, t, a in world.edges(keys=True) if t in goals])
             rest.remove_nodes_from([g for g in goals if rest.degree(g) == 0])
+            _condition_on_no_goal(rest, entering)
             others = classify(rest, **options) if rest.number_of_edges() else {}
             weak = options["pair"] == "weak"
             for pair in entering:

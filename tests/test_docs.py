@@ -26,7 +26,7 @@ AT_LEAST = {
     "first-example.md": 8,
     "interchange.md": 16,
     "organisation.md": 9,
-    "probability.md": 37,
+    "probability.md": 41,
     "refinement-tutorial.md": 24,
     "testing-refinements.md": 33,
     "theory.md": 58,

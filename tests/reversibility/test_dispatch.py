@@ -33,7 +33,7 @@ class TestDefinition:
         assert kind.name == "actions" and d.model is R
 
     def test_every_kind_is_reachable_from_reverses(self):
-        assert tuple(KINDS) == REVERSES == ("actions", "sequences", "strategies")
+        assert tuple(KINDS) == REVERSES == ("actions", "sequences", "strategies", "probability")
         assert all(kind_of(name).name == name for name in REVERSES)
 
     def test_a_wrong_type_is_also_a_type_error(self):

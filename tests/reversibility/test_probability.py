@@ -21,6 +21,7 @@ import lts
 import reversibility as rv
 from lts.strategies import worlds
 from reversibility.errors import ConvergenceError, OptionError, ProbabilityError
+from tests.support import require
 
 # --------------------------------------------------------------------------- exact references
 
@@ -146,7 +147,7 @@ def mdp_from(edges):
 
 def gym():
     """Gymnasium (a test extra), or skip the test that needs it."""
-    return pytest.importorskip("gymnasium", reason="gymnasium is a test extra")
+    return require("gymnasium", reason="gymnasium is a test extra")
 
 
 TOY_TEXT = [

@@ -8,7 +8,9 @@ import sys
 import numpy as np
 import pytest
 
-gym = pytest.importorskip("gymnasium")
+from tests.support import require
+
+gym = require("gymnasium", reason="a test extra")
 
 import lts  # noqa: E402
 import reversibility as rv  # noqa: E402

@@ -8,7 +8,9 @@ import sys
 import numpy as np
 import pytest
 
-gym = pytest.importorskip("gymnasium")
+from tests.support import require
+
+gym = require("gymnasium", reason="a test extra")
 
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 
