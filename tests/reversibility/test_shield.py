@@ -264,3 +264,34 @@ def test_the_docs_page_examples_run() -> None:
         exec(block, namespace)
     assert namespace["info"]["action_mask"].tolist() == [1, 1, 1, 1]
     assert namespace["frame"].ndim == 3
+
+
+def test_a_probability_threshold_shield_masks_as_classify_does() -> None:
+    env, G = frozen()
+    shield = ReversibilityShield(env, world=G, reverses="probability", threshold=0.9)
+    verdict = rv.classify(G, reverses="probability", threshold=0.9)
+    compared = 0
+    for s in G:
+        mask, forced = shield.mask(s)
+        if forced:
+            continue
+        for a in range(4):
+            if (s, a) in verdict and not any(t in shield.goals for t in lts.post(G, s, a)):
+                assert bool(mask[a]) == verdict[s, a], (s, a)
+                compared += 1
+    assert compared > 100
+
+
+def test_a_goal_outcome_is_conditioned_away_under_a_threshold() -> None:
+    # From 0, "try" reaches the goal 9 half the time and falls into 5 otherwise;
+    # judged on its other outcomes alone it never returns.
+    G = lts.from_transitions([])
+    G.add_edge(0, 9, key=0, prob=0.5)
+    G.add_edge(0, 5, key=0, prob=0.5)
+    G.add_edge(0, 0, key=1, prob=1.0)
+    G.graph["terminal"] = frozenset({9, 5})
+    env = gym.make("FrozenLake-v1", map_name="4x4")
+    shield = ReversibilityShield(
+        env, world=G, reverses="probability", threshold=0.5, goals={9}, labels=[0, 1, 2, 3]
+    )
+    assert shield.mask(0)[0].tolist()[:2] == [0, 1]
