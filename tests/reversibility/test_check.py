@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import re
 from pathlib import Path
 from typing import Any
 
@@ -17,8 +16,9 @@ import reversibility as rv
 from lts.examples import door, pushing_corridor, slippery_ledge, sokoban
 from lts.strategies import worlds
 from reversibility.checking import EXIT_IRREVERSIBLE, initial_states
-from reversibility.cli import EXIT_OK, main
 from reversibility.examples import counter, lava_grid, migrations, sliding_puzzle
+from reversibility_cli import EXIT_OK, main
+from tests.test_docs import run_scripts
 
 #: "b" undoes "a"; the sequence "a a" undoes "b".
 MODEL = rv.ReversibilityModel(
@@ -300,13 +300,12 @@ class TestCommandLine:
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "checking.md"
 
 
-def test_the_checking_page_runs(capsys: pytest.CaptureFixture[str]) -> None:
-    """Every ```python block of docs/checking.md, in order, in one namespace."""
-    blocks = re.findall(r"^```python\n(.*?)^```", DOCS.read_text(encoding="utf-8"), re.S | re.M)
-    assert len(blocks) >= 8
-    namespace: dict[str, Any] = {"__name__": "docs_checking"}
-    for i, block in enumerate(blocks):
-        exec(compile(block, f"{DOCS.name}[block {i}]", "exec"), namespace)
+def test_the_checking_page_runs(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The page's scripts (run by the one docs runner) print what the page shows."""
+    monkeypatch.chdir(tmp_path)
+    run_scripts("checking.md")
     out = capsys.readouterr().out
     # The page shows these outputs as text; they must stay what the code prints.
     page = DOCS.read_text(encoding="utf-8")

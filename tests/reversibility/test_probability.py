@@ -567,14 +567,3 @@ class TestCompiledProbabilities:
         G = lts.from_transitions([(0, "a", 1), (1, "a", 0)])
         G[0][1]["a"]["prob"] = 1.0
         assert np.isnan(lts.compile(G).prob).tolist() == [False, True]
-
-
-def test_the_probability_page_examples_run():
-    import doctest
-    from pathlib import Path
-
-    gym()  # the page's last example reads FrozenLake
-    page = Path(__file__).resolve().parents[2] / "docs" / "probability.md"
-    flags = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
-    result = doctest.testfile(str(page), module_relative=False, optionflags=flags)
-    assert result.attempted > 20 and result.failed == 0

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from tests.support import require
+from tests.test_docs import run_scripts
 
 gym = require("gymnasium", reason="a test extra")
 
@@ -253,15 +254,8 @@ def test_learned_shield_cuts_falls_of_a_random_agent() -> None:
 
 
 def test_the_docs_page_examples_run() -> None:
-    import re
-    from pathlib import Path
 
-    page = Path(__file__).resolve().parents[2] / "docs" / "safe-exploration.md"
-    blocks = re.findall(r"```python\n(.*?)```", page.read_text(encoding="utf-8"), re.S)
-    assert len(blocks) == 2
-    namespace: dict = {}
-    for block in blocks:
-        exec(block, namespace)
+    namespace = run_scripts("safe-exploration.md")
     assert namespace["info"]["action_mask"].tolist() == [1, 1, 1, 1]
     assert namespace["frame"].ndim == 3
 
