@@ -25,6 +25,7 @@ import numpy as np
 import numpy.typing as npt
 
 import lts
+from lts._validate import require_hashable, require_state
 from lts.compiled import CompiledLTS
 from lts.errors import ReversibilityError
 from lts.metrics import Discrete
@@ -165,6 +166,8 @@ def state_index(C: CompiledLTS, s: Any, what: str) -> int:
     """The index of ``s`` in ``C``, or :class:`~lts.LtsError` naming ``what`` it is."""
     try:
         return C.state_index(s)
+    except lts.LtsTypeError:
+        raise
     except lts.LtsError:
         raise lts.LtsError(f"{what} {s!r} is not a state of the world") from None
 
@@ -177,20 +180,11 @@ def pair_outcomes(G: Any, s: Any, a: Any) -> tuple[CompiledLTS, int, list[int]]:
     path world (:func:`lts.path_closure`) an :class:`lts.Path` label is one
     action, as it is for the bulk code.
     """
-    try:
-        hash(a)
-    except TypeError as err:
-        raise lts.LtsError(f"action {a!r} is not hashable; states and actions must be") from err
+    require_hashable(a, "action")
     if isinstance(G, CompiledLTS):
         C = G
     else:
-        lts.check_world(G)
-        try:
-            present = s in G
-        except TypeError:
-            present = False
-        if not present:
-            raise lts.LtsError(f"state {s!r} is not a state of the world")
+        require_state(lts.check_world(G), s)
         C = reachable_world(G, [s])
     i = state_index(C, s, "state")
     try:

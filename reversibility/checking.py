@@ -16,6 +16,7 @@ engine answers those.
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
 from collections.abc import Hashable, Iterable
 from typing import Any
@@ -23,8 +24,10 @@ from typing import Any
 import networkx as nx
 
 import lts
+from lts._validate import require_hashable, require_state
 from lts.errors import ReversibilityError
 from reversibility.classification import classify
+from reversibility.errors import OptionTypeError
 from reversibility.holding import Metric
 from reversibility.kinds import kind_of
 from reversibility.model import ModelBase
@@ -78,17 +81,16 @@ def initial_states(G: nx.MultiDiGraph, initial: Any = None) -> frozenset[Any]:
     >>> initial_states(door()), sorted(initial_states(door(), ["open", "broken"]))
     (frozenset({'closed'}), ['broken', 'open'])
     """
-    value = G.graph.get("initial") if initial is None else initial
+    value = lts.check_world(G).graph.get("initial") if initial is None else initial
     if value is None:
         return frozenset(G.nodes)
-    if isinstance(value, list | set | frozenset) and all(_has(G, x) for x in value):
-        states = frozenset(value)
-    else:
-        states = frozenset([value])
-    for x in states:
-        if not _has(G, x):
-            raise lts.LtsError(f"initial state {x!r} is not a state of the world")
-    return states
+    collection = isinstance(value, list | set | frozenset)
+    if collection and all(_has(G, x) for x in value):
+        return frozenset(value)
+    if collection and not _has(G, value):
+        for x in value:  # name the first element that is not a state
+            require_state(G, x, "initial state")
+    return frozenset([require_state(G, value, "initial state")])
 
 
 def _has(G: nx.MultiDiGraph, x: Any) -> bool:
@@ -188,6 +190,8 @@ class CheckReport:
         return self._verdicts[s, a]
 
     def _check_pair(self, s: Any, a: Any) -> None:
+        require_hashable(s, "state")
+        require_hashable(a, "action")
         if (s, a) not in self._verdicts:
             raise lts.LtsError(
                 f"({s!r}, {a!r}) is not an enabled pair reachable from the initial states"
@@ -207,6 +211,7 @@ class CheckReport:
         >>> check(door(), initial="open").trace("closed")
         [('open', 'close', 'closed')]
         """
+        require_hashable(s, "state")
         if not _has(self._G, s) or s not in self._parent:
             raise lts.LtsError(f"state {s!r} is not reachable from the initial states")
         steps = []
@@ -517,6 +522,13 @@ def assert_reversible(G: nx.MultiDiGraph, **options: Any) -> CheckReport:
     >>> rv.assert_reversible(lts.from_transitions([(0, "a", 1), (1, "b", 0)]))
     <CheckReport 2 reversible, 0 irreversible, 0 unknown>
     """
+    accepted = set(inspect.signature(check).parameters) - {"G"}
+    unknown = sorted(set(options) - accepted)
+    if unknown:
+        raise OptionTypeError(
+            f"assert_reversible got unknown options {unknown}; it takes those of "
+            f"check: {sorted(accepted)}"
+        )
     report = check(G, **options)
     if not report:
         raise IrreversibleError(report)
@@ -537,6 +549,8 @@ def add_check_options(parser: argparse.ArgumentParser) -> None:
     >>> args.witness, args.system, args.max_depth, args.fail_on_irreversible
     (True, ['counter'], 3, False)
     """
+    if not isinstance(parser, argparse.ArgumentParser):
+        raise OptionTypeError(f"parser={parser!r} is not an argparse.ArgumentParser")
     parser.add_argument(
         "--witness",
         action="store_true",
@@ -586,6 +600,7 @@ def system_worlds(args: argparse.Namespace) -> list[tuple[str, nx.MultiDiGraph]]
     >>> [(label, sorted(G), sorted(G.graph["frontier"])) for label, G in system_worlds(args)]
     [('system counter', [0, 1, 2], [2])]
     """
+    _require_namespace(args)
     from reversibility.examples import SYSTEMS
 
     worlds = []
@@ -622,6 +637,8 @@ strong holding, reverses=actions)
           --'break'--> {'broken'}   (irreversible here)
     3
     """
+    _require_namespace(args)
+    lts.check_world(G)
     options: dict[str, Any] = {"pair": args.pair, "hold": args.hold, "reverses": args.reverses}
     if getattr(args, "max_length", None) is not None:
         options["max_length"] = args.max_length
@@ -648,3 +665,11 @@ strong holding, reverses=actions)
     if args.fail_on_irreversible and not report:
         return EXIT_IRREVERSIBLE
     return 0
+
+
+def _require_namespace(args: Any) -> None:
+    if not isinstance(args, argparse.Namespace):
+        raise OptionTypeError(
+            f"args={args!r} is {type(args).__name__}, expected the argparse.Namespace of "
+            "the check command"
+        )

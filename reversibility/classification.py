@@ -19,6 +19,7 @@ import numpy.typing as npt
 import lts
 from lts.compiled import CompiledLTS
 from reversibility._kernels import pair_dict
+from reversibility.errors import check_metric
 from reversibility.holding import Metric
 from reversibility.kinds import define
 
@@ -99,6 +100,16 @@ def classify_reference(
     >>> classify_reference(slippery_ledge(), pair="weak", hold="weak")
     {('safe', 'step'): True, ('edge', 'back'): True, ('edge', 'wait'): True}
     """
+    # Every option is checked once, even on a world without enabled pairs.
+    define(
+        reverses=reverses,
+        pair=pair,
+        hold=hold,
+        metric=check_metric("metric", metric),
+        eps=eps,
+        eps_prime=eps_prime,
+        max_length=max_length,
+    )
     return {
         (s, a): is_reversible(
             G,
@@ -236,7 +247,7 @@ def classify(
         reverses=reverses,
         pair=pair,
         hold=hold,
-        metric=metric,
+        metric=check_metric("metric", metric),
         eps=eps,
         eps_prime=eps_prime,
         max_length=max_length,
@@ -331,7 +342,7 @@ def is_reversible(
         reverses=reverses,
         pair=pair,
         hold=hold,
-        metric=metric,
+        metric=check_metric("metric", metric),
         eps=eps,
         eps_prime=eps_prime,
         max_length=max_length,

@@ -19,7 +19,7 @@ import lts
 from lts.examples import EXAMPLES
 from reversibility.checking import add_check_options, run_check, system_worlds
 from reversibility.definition import GUARANTEES, PAIRS
-from reversibility.errors import OptionError
+from reversibility.errors import OptionError, OptionTypeError
 from reversibility.kinds import KINDS, REVERSES
 
 __all__ = ["register"]
@@ -80,6 +80,8 @@ def register(sub: Any) -> None:
     >>> args.example, args.pair, args.show
     (['door'], 'strong', 3)
     """
+    if not callable(getattr(sub, "add_parser", None)):
+        raise OptionTypeError(f"sub={sub!r} is not the subparsers of an argparse parser")
     check = sub.add_parser(
         "check",
         help="which actions of an LTS can be undone",

@@ -19,6 +19,7 @@ from typing import Any
 import networkx as nx
 
 import lts
+from lts._validate import require_count, require_path
 from reversibility.checking import CheckReport, check
 
 __all__ = ["MAX_PNG_STATES", "draw_png", "picture_graph", "to_dot", "write_dot"]
@@ -37,6 +38,10 @@ _MPL_COLORS = {"gray40": "0.4"}
 def _witness_edges(
     report: CheckReport, witness: tuple[Any, Any] | None
 ) -> tuple[set[tuple[Any, Any, Any]], tuple[Any, Any] | None]:
+    if witness is not None:
+        if not isinstance(witness, tuple) or len(witness) != 2:
+            raise lts.LtsTypeError(f"witness={witness!r} must be a pair (state, action) or None")
+        report.verdict(*witness)  # an enabled pair of the report, or LtsError
     pair = witness
     if pair is None and report.irreversible:
         pair = report.irreversible[0]
@@ -67,6 +72,10 @@ def picture_graph(
     [("'break'", 'red'), ("'close'", 'gray40'), ("'open'", 'gray40')]
     """
     lts.check_world(G)
+    if report is not None and not isinstance(report, CheckReport):
+        raise lts.LtsTypeError(
+            f"report={report!r} is {type(report).__name__}, expected a CheckReport or None"
+        )
     if report is None:
         report = check(G)
     bad = set(report.irreversible)
@@ -138,6 +147,8 @@ def write_dot(
     witness: tuple[Any, Any] | None = None,
 ) -> None:
     """Write :func:`to_dot` of ``G`` to ``path`` (render with ``dot -Tsvg``)."""
+    lts.check_world(G)
+    require_path(path)
     FilePath(path).write_text(to_dot(G, report=report, witness=witness), encoding="utf-8")
 
 
@@ -180,6 +191,10 @@ def draw_png(
     >>> out.read_bytes()[:4]
     b'\\x89PNG'
     """
+    lts.check_world(G)
+    require_path(path)
+    require_count(seed, "seed")
+    require_count(max_states, "max_states")
     if G.number_of_nodes() > max_states:
         raise lts.LtsError(
             f"the world has {G.number_of_nodes()} states; draw_png draws at most "

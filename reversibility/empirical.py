@@ -35,8 +35,15 @@ import numpy.typing as npt
 from scipy.spatial import cKDTree
 
 import lts
+from lts._validate import require_hashable, require_number, require_seed
 from lts.metrics import Manhattan, Metric, WeightedManhattan, discrete, manhattan
-from reversibility.errors import check_option, check_tolerance
+from reversibility.errors import (
+    ModelTypeError,
+    OptionTypeError,
+    check_metric,
+    check_option,
+    check_tolerance,
+)
 from reversibility.holding import STRENGTHS, Reversibility, forward_outcomes
 from reversibility.model import ModelBase
 
@@ -118,7 +125,8 @@ class NearestIndex:
     """
 
     def __init__(self, *, metric: Metric = manhattan, brute_force: bool = False) -> None:
-        self.metric = metric
+        self.metric = _require_metric(metric)
+        _require_bool("brute_force", brute_force)
         self._scale: npt.NDArray[np.float64] | None = None
         if isinstance(metric, WeightedManhattan):
             self._scale = np.asarray(metric.weights, dtype=float)
@@ -148,10 +156,12 @@ class NearestIndex:
         try:
             if a is None:
                 a = np.asarray(x)
+            if a.dtype.kind not in "biuf":
+                raise TypeError(a.dtype)
             integral = a.dtype.kind in "biu" and self._scale is None
             v = a if a.dtype == np.float64 else a.astype(np.float64)
         except (TypeError, ValueError) as err:
-            raise lts.LtsError(f"state {x!r} is not a numeric tuple") from err
+            raise lts.LtsTypeError(f"state {x!r} is not a numeric tuple") from err
         if v.ndim != 1:
             raise lts.LtsError(f"state {x!r} is not a flat numeric tuple")
         if self._n and len(v) != self._data.shape[1]:
@@ -270,6 +280,7 @@ class NearestIndex:
         (int, float)
             ``(-1, inf)`` when no stored point lies within ``max_distance``.
         """
+        require_number(max_distance, "max_distance")
         if self._n == 0:
             return -1, NO_DISTANCE
         v, integral = self._vector(x)
@@ -373,11 +384,11 @@ class ReversibilityLearner:
         seed: int | np.random.Generator | None = 0,
         brute_force: bool = False,
     ) -> None:
-        self.metric = metric
+        self.metric = _require_metric(metric)
         self.delta = check_tolerance("delta", delta)
         self.eps = check_tolerance("eps", eps)
-        self._rng = np.random.default_rng(seed)
-        self._brute = brute_force
+        self._rng = np.random.default_rng(require_seed(seed))
+        self._brute = _require_bool("brute_force", brute_force)
         self._index: dict[Hashable, NearestIndex] = {}
         self._returns: dict[Hashable, list[float]] = {}
 
@@ -387,7 +398,7 @@ class ReversibilityLearner:
 
     def memories(self, action: Hashable) -> int:
         """How many memories the learner holds for ``action``."""
-        return len(self._returns.get(action, ()))
+        return len(self._returns.get(require_hashable(action, "action"), ()))
 
     def observe(self, s: Sequence[float], a: Hashable, s_return: Sequence[float]) -> None:
         """Store the test of ``a`` from ``s``: the reverse brought the robot to ``s_return``."""
@@ -395,16 +406,19 @@ class ReversibilityLearner:
 
     def remember(self, s: Sequence[float], a: Hashable, return_distance: float) -> None:
         """Store ``(s, a)`` with its return distance ``d(s, s_return)`` directly."""
-        index = self._index.get(a)
+        distance = require_number(return_distance, "return distance")
+        if math.isnan(distance):
+            raise lts.LtsError(f"return distance {return_distance!r} is NaN, expected a distance")
+        index = self._index.get(require_hashable(a, "action"))
         if index is None:
             index = self._index[a] = NearestIndex(metric=self.metric, brute_force=self._brute)
             self._returns[a] = []
         index.add(s)
-        self._returns[a].append(float(return_distance))
+        self._returns[a].append(distance)
 
     def explain(self, s: Sequence[float], a: Hashable) -> Prediction:
         """The prediction for ``(s, a)`` with the memory it came from."""
-        index = self._index.get(a)
+        index = self._index.get(require_hashable(a, "action"))
         i, d = (-1, NO_DISTANCE) if index is None else index.nearest(s, max_distance=self.delta)
         if i < 0:
             return Prediction(bool(self._rng.random() < 0.5), True, NO_DISTANCE, -1)
@@ -419,6 +433,18 @@ class ReversibilityLearner:
             f"ReversibilityLearner(metric={self.metric!r}, delta={self.delta}, "
             f"eps={self.eps}, memories={len(self)})"
         )
+
+
+def _require_metric(metric: Any) -> Metric:
+    if metric is None:
+        raise OptionTypeError("metric=None: the learners need a metric d(x, y) on vectors")
+    return check_metric("metric", metric)
+
+
+def _require_bool(name: str, value: Any) -> bool:
+    if not isinstance(value, bool):
+        raise OptionTypeError(f"{name}={value!r} must be True or False")
+    return value
 
 
 def _quantizer(quantize: float | Callable[[Any], Any] | None) -> Callable[[Any], Any]:
@@ -469,6 +495,11 @@ def empirical_world(
     ([((0, 0, 10), 'a', (0, 0, 10))], 2)
     """
     snap = _quantizer(quantize)
+    if not isinstance(records, Iterable):
+        raise lts.LtsTypeError(
+            f"records={records!r} must be an iterable of (state, action, state), "
+            f"got {type(records).__name__}"
+        )
     G = nx.MultiDiGraph()
     for i, item in enumerate(records):
         try:
@@ -476,6 +507,9 @@ def empirical_world(
         except (TypeError, ValueError) as err:
             raise lts.LtsError(f"record #{i} is {item!r}, expected (state, action, state)") from err
         u, v = snap(s), snap(t)
+        require_hashable(u, f"state of record #{i}")
+        require_hashable(a, f"action of record #{i}")
+        require_hashable(v, f"state of record #{i}")
         if G.has_edge(u, v, key=a):
             G[u][v][a]["count"] += 1
         else:
@@ -621,7 +655,14 @@ def compare(
     >>> [(r.tested, r.held, r.untested) for r in c.rules], c.failures
     ([(2, 1, 1)], [Reversibility(source=(0, 9), action='fwd', target=(1, 9), reverse='back')])
     """
+    if not isinstance(model, ModelBase):
+        raise ModelTypeError(
+            f"model={model!r} is {type(model).__name__}, expected a ReversibilityModel "
+            "or another ModelBase"
+        )
+    lts.check_world(world)
     check_option("hold", hold, STRENGTHS)
+    check_metric("metric", metric)
     d = discrete if metric is None else metric
     e = check_tolerance("eps", eps)
     reports: dict[tuple[Hashable, Hashable], RuleReport] = {}

@@ -23,6 +23,7 @@ __all__ = [
     "ProbabilityError",
     "ReversibilityError",
     "SearchBudgetExceeded",
+    "check_metric",
     "check_option",
     "check_tolerance",
 ]
@@ -102,6 +103,32 @@ def check_option(name: str, value: Any, accepted: Iterable[Any]) -> Any:
         listed = ", ".join(repr(a) for a in accepted)
         cls = OptionError if isinstance(value, str) else OptionTypeError
         raise cls(f"{name}={value!r} is not accepted; expected one of {listed}")
+    return value
+
+
+def check_metric(name: str, value: Any) -> Any:
+    """Return ``value`` if it is a metric ``d(x, y)`` (a callable) or ``None``.
+
+    ``None`` stands for the discrete metric. A string such as
+    ``"manhattan"`` is refused rather than looked up: pass
+    :data:`lts.metrics.manhattan` itself.
+
+    Examples
+    --------
+    >>> from lts.metrics import manhattan
+    >>> check_metric("metric", manhattan) is manhattan, check_metric("metric", None)
+    (True, None)
+    >>> check_metric("metric", "manhattan")
+    Traceback (most recent call last):
+    ...
+    reversibility.errors.OptionTypeError: metric='manhattan' must be a callable d(x, y) or None \
+(the discrete metric), got str
+    """
+    if value is not None and not callable(value):
+        raise OptionTypeError(
+            f"{name}={value!r} must be a callable d(x, y) or None (the discrete metric), "
+            f"got {type(value).__name__}"
+        )
     return value
 
 

@@ -14,7 +14,8 @@ from __future__ import annotations
 from collections.abc import Callable, Hashable, Iterator
 from typing import Any
 
-from lts.errors import LtsError
+from lts._validate import require_count
+from lts.errors import LtsError, LtsTypeError
 
 __all__ = [
     "HEADINGS",
@@ -35,7 +36,9 @@ _MOVES = {"up": (-1, 0), "down": (1, 0), "left": (0, -1), "right": (0, 1)}
 
 
 def _check_size(name: str, value: Any, least: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < least:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise LtsTypeError(f"{name}={value!r} must be an integer of at least {least}")
+    if value < least:
         raise LtsError(f"{name}={value!r} must be an integer of at least {least}")
     return value
 
@@ -195,6 +198,8 @@ class LavaGrid:
     def __init__(self, layout: str) -> None:
         self.walls: frozenset[tuple[int, int]] = frozenset()
         self.lava: frozenset[tuple[int, int]] = frozenset()
+        if not isinstance(layout, str):
+            raise LtsTypeError(f"layout={layout!r} must be a str, got {type(layout).__name__}")
         walls, lava, agents = set(), set(), []
         for r, line in enumerate(layout.splitlines()):
             for c, ch in enumerate(line):
@@ -307,13 +312,19 @@ class TextBuffer:
     def __init__(self, *, skip_empty_inserts: bool = False) -> None:
         self.text = ""
         self.history: list[tuple[str, int, str]] = []
+        if not isinstance(skip_empty_inserts, bool):
+            raise LtsTypeError(f"skip_empty_inserts={skip_empty_inserts!r} must be True or False")
         self.skip_empty_inserts = skip_empty_inserts
 
     def _clamp(self, pos: int) -> int:
+        if isinstance(pos, bool) or not isinstance(pos, int):
+            raise LtsTypeError(f"pos={pos!r} must be an integer, got {type(pos).__name__}")
         return max(0, min(pos, len(self.text)))
 
     def insert(self, pos: int, s: str) -> None:
         """Insert ``s`` before position ``pos``."""
+        if not isinstance(s, str):
+            raise LtsTypeError(f"s={s!r} must be a str, got {type(s).__name__}")
         pos = self._clamp(pos)
         if self.skip_empty_inserts and not s:
             return  # the planted bug: no history entry for a change that changes nothing
@@ -322,6 +333,7 @@ class TextBuffer:
 
     def delete(self, pos: int, n: int) -> None:
         """Delete up to ``n`` characters from position ``pos``."""
+        n = require_count(n, "n")
         pos = self._clamp(pos)
         removed = self.text[pos : pos + n]
         self.text = self.text[:pos] + self.text[pos + n :]

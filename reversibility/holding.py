@@ -25,7 +25,13 @@ import networkx as nx
 import lts
 from lts.metrics import discrete
 from reversibility.definition import STRENGTHS
-from reversibility.errors import ModelError, check_option, check_tolerance
+from reversibility.errors import (
+    ModelError,
+    ModelTypeError,
+    check_metric,
+    check_option,
+    check_tolerance,
+)
 
 __all__ = [
     "STRENGTHS",
@@ -65,7 +71,12 @@ class Reversibility(NamedTuple):
     @classmethod
     def from_pairs(cls, pairs: tuple[tuple[Any, Any], tuple[Any, Any]]) -> Reversibility:
         """Build from the paper's notation ``((s, a), (s', ā))``."""
-        (s, a), (t, b) = pairs
+        try:
+            (s, a), (t, b) = pairs
+        except (TypeError, ValueError) as err:
+            raise ModelTypeError(
+                f"{pairs!r} is not a reversibility in the paper's notation ((s, a), (s', ā))"
+            ) from err
         return cls(s, a, t, b)
 
 
@@ -148,6 +159,7 @@ def post_action(G: nx.MultiDiGraph, x: Any, a: Any) -> set[Any]:
 
 
 def _metric(metric: Metric | None) -> Metric:
+    check_metric("metric", metric)
     return discrete if metric is None else metric
 
 

@@ -19,8 +19,15 @@ from typing import Any, NamedTuple
 import networkx as nx
 
 import lts
+from lts._validate import require_finite
 from reversibility.definition import STRENGTHS
-from reversibility.errors import ModelError, ModelTypeError, check_option, check_tolerance
+from reversibility.errors import (
+    ModelError,
+    ModelTypeError,
+    check_metric,
+    check_option,
+    check_tolerance,
+)
 from reversibility.holding import Metric, Reversibility, as_reversibility, holds
 
 __all__ = ["ModelBase", "ReversibilityModel", "Rule", "Shift"]
@@ -40,7 +47,13 @@ class Shift:
     __slots__ = ("delta",)
 
     def __init__(self, delta: Iterable[float]) -> None:
+        if isinstance(delta, str | bytes) or not isinstance(delta, Iterable):
+            raise ModelTypeError(
+                f"delta={delta!r} must be a sequence of numbers, got {type(delta).__name__}"
+            )
         self.delta = tuple(delta)
+        for v in self.delta:
+            require_finite(v, "shift coordinate")
 
     def __call__(self, x: Any) -> tuple[Any, ...]:
         if not isinstance(x, tuple):
@@ -88,6 +101,7 @@ class Rule(NamedTuple):
         >>> rule.matches(Reversibility((0,), "a", (2,), "b"))
         False
         """
+        r = as_reversibility(r)
         if r.action != self.action or r.reverse != self.reverse:
             return False
         return self.expect is None or self.expect(r.source) == r.target
@@ -188,6 +202,7 @@ class ModelBase:
 [Reversibility(source='x', action='open', target='y', reverse='close')])
         """
         check_option("hold", hold, STRENGTHS)
+        check_metric("metric", metric)
         check_tolerance("eps", eps)
         check_tolerance("eps_prime", eps_prime)
         tested = set(self.candidates(G))
@@ -233,9 +248,18 @@ Rule((100, -100) -> (-100, 100), expect=Shift((100, -100)))])
         self._by_transition: dict[tuple[Any, Any, Any], set[Any]] = {}
         self._rules: list[Rule] = []
         self._rules_by_action: dict[Any, list[Rule]] = {}
+        for what, value in (("entries", entries), ("rules", rules)):
+            if isinstance(value, str | bytes) or not isinstance(value, Iterable):
+                raise ModelTypeError(
+                    f"{what}={value!r} must be an iterable of tuples, got {type(value).__name__}"
+                )
         for r in entries:
             self.add(r)
         for rule in rules:
+            if not isinstance(rule, tuple) or not 2 <= len(rule) <= 3:
+                raise ModelTypeError(
+                    f"rule {rule!r} must be a tuple (action, reverse) or (action, reverse, expect)"
+                )
             self.add_rule(*rule)
 
     def add(self, r: Any) -> None:
@@ -321,7 +345,13 @@ Rule((100, -100) -> (-100, 100), expect=Shift((100, -100)))])
         >>> sorted(R.reverses_for((0,), "a", (1,))), sorted(R.reverses_for((0,), "a", (5,)))
         (['b', 'c'], ['b'])
         """
-        found = set(self._by_transition.get((source, action, target), ()))
+        try:
+            found = set(self._by_transition.get((source, action, target), ()))
+        except TypeError as err:
+            raise ModelTypeError(
+                f"transition {(source, action, target)!r} is not hashable; states and "
+                "actions must be"
+            ) from err
         for rule in self._rules_by_action.get(action, ()):
             if rule.expect is None or rule.expect(source) == target:
                 found.add(rule.reverse)

@@ -19,7 +19,7 @@ import lts
 from lts.compiled import CompiledLTS
 from reversibility.bulk import classify_compiled
 from reversibility.definition import STRENGTHS, Definition, Kind
-from reversibility.errors import OptionError, check_tolerance
+from reversibility.errors import OptionError, check_metric, check_tolerance
 from reversibility.holding import Metric, Reversibility, holds, post_action
 from reversibility.model import ModelBase
 
@@ -81,6 +81,7 @@ def candidate_reverses(
             f"reverses={reverses!r} has no finite set of candidates; "
             "candidate_reverses lists single actions or a model's reverses"
         )
+    check_metric("metric", metric)
     d = lts.metrics.discrete if metric is None else metric
     ep = check_tolerance("eps_prime", eps_prime)
     found: set[Any] = set()

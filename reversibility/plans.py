@@ -18,9 +18,10 @@ from typing import Any
 import networkx as nx
 
 import lts
+from lts._validate import require_hashable, require_state
 from reversibility._kernels import Game, ball_mask, reachable_world, solve
 from reversibility.definition import GUARANTEES
-from reversibility.errors import check_option
+from reversibility.errors import check_metric, check_option
 from reversibility.holding import Metric
 from reversibility.kinds import define
 
@@ -204,15 +205,18 @@ def check_plan(
         reverses="strategies",
         pair=pair,
         hold=guarantee,
-        metric=metric,
+        metric=check_metric("metric", metric),
         eps=eps,
         eps_prime=eps_prime,
     )
     home = start if home is None else home
     for what, x in (("start", start), ("home", home)):
-        if x not in G:
-            raise lts.LtsError(f"{what} {x!r} is not a state of the world")
-    actions = list(plan)
+        require_state(G, x, what)
+    if not isinstance(plan, Iterable):
+        raise lts.LtsTypeError(
+            f"plan={plan!r} must be an iterable of actions, got {type(plan).__name__}"
+        )
+    actions = [require_hashable(a, "plan action") for a in plan]
     # The plan only goes forward from start: the rest of the world is never read.
     C = reachable_world(G, [start, home])
     st = C.states

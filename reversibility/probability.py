@@ -42,7 +42,13 @@ from scipy.sparse.linalg import splu, spsolve
 
 import lts
 from lts.compiled import CompiledLTS
-from reversibility.errors import ConvergenceError, OptionError, ProbabilityError, check_option
+from reversibility.errors import (
+    ConvergenceError,
+    OptionError,
+    OptionTypeError,
+    ProbabilityError,
+    check_option,
+)
 
 __all__ = [
     "DEFAULT_PRECISION",
@@ -372,10 +378,11 @@ def _target_mask(C: CompiledLTS, targets: Any) -> BoolArray:
             f"targets={targets!r} is a state; targets must be a collection of states "
             f"(to aim at one state, pass {{{targets!r}}})"
         )
-    try:
-        found = list(targets)
-    except TypeError as err:
-        raise lts.LtsError(f"targets={targets!r} must be an iterable of states") from err
+    if isinstance(targets, str | bytes) or not isinstance(targets, Iterable):
+        raise lts.LtsTypeError(
+            f"targets={targets!r} must be an iterable of states, got {type(targets).__name__}"
+        )
+    found = list(targets)
     mask = np.zeros(C.n_states, dtype=bool)
     for x in found:
         mask[C.state_index(x)] = True
@@ -391,8 +398,9 @@ def _is_state(C: CompiledLTS, x: Any) -> bool:
 
 
 def _check_precision(precision: Any) -> float:
-    ok = isinstance(precision, int | float) and not isinstance(precision, bool)
-    if not ok or not 0.0 < float(precision) < 1.0:
+    if isinstance(precision, bool) or not isinstance(precision, int | float | np.floating):
+        raise OptionTypeError(f"precision={precision!r} must be a number in (0, 1)")
+    if not 0.0 < float(precision) < 1.0:
         raise OptionError(f"precision={precision!r} must be a number in (0, 1)")
     return float(precision)
 
@@ -400,17 +408,17 @@ def _check_precision(precision: Any) -> float:
 def _check_within(within: Any) -> int | None:
     if within is None:
         return None
-    if isinstance(within, bool) or not isinstance(within, int | np.integer) or within < 0:
+    if isinstance(within, bool) or not isinstance(within, int | np.integer):
+        raise OptionTypeError(f"within={within!r} must be None or a non-negative int")
+    if within < 0:
         raise OptionError(f"within={within!r} must be None or a non-negative int")
     return int(within)
 
 
 def _check_budget(max_iterations: Any) -> int:
-    if (
-        isinstance(max_iterations, bool)
-        or not isinstance(max_iterations, int)
-        or max_iterations < 1
-    ):
+    if isinstance(max_iterations, bool) or not isinstance(max_iterations, int):
+        raise OptionTypeError(f"max_iterations={max_iterations!r} must be a positive int")
+    if max_iterations < 1:
         raise OptionError(f"max_iterations={max_iterations!r} must be a positive int")
     return max_iterations
 

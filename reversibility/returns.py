@@ -35,6 +35,7 @@ import numpy as np
 import numpy.typing as npt
 
 import lts
+from lts._validate import require_hashable
 from lts.compiled import CompiledLTS
 from reversibility._kernels import (
     Game,
@@ -48,7 +49,7 @@ from reversibility._kernels import (
     verdict,
 )
 from reversibility.definition import GUARANTEES, Definition, Kind
-from reversibility.errors import check_option
+from reversibility.errors import check_metric, check_option
 from reversibility.holding import Metric
 from reversibility.reversals import scc_labels
 
@@ -130,10 +131,11 @@ def _check_targets(G: Any, targets: Any) -> frozenset[Any]:
             f"targets={targets!r} is a state; targets must be a collection of states "
             f"(to aim at one state, pass {{{targets!r}}})"
         )
-    try:
-        found = frozenset(targets)
-    except TypeError as err:
-        raise lts.LtsError(f"targets={targets!r} must be an iterable of states") from err
+    if isinstance(targets, str | bytes) or not isinstance(targets, Iterable):
+        raise lts.LtsTypeError(
+            f"targets={targets!r} must be an iterable of states, got {type(targets).__name__}"
+        )
+    found = frozenset(require_hashable(x, "target") for x in targets)
     for x in found:
         if not _is_state(G, x):
             raise lts.LtsError(f"target {x!r} is not a state of the world")
@@ -366,7 +368,14 @@ def classify_strategies(
     >>> classify_strategies(lts.compile(G)).tolist()
     [False, False, True]
     """
-    d = Definition.build(KIND, pair=pair, hold=hold, metric=metric, eps=eps, eps_prime=eps_prime)
+    d = Definition.build(
+        KIND,
+        pair=pair,
+        hold=hold,
+        metric=check_metric("metric", metric),
+        eps=eps,
+        eps_prime=eps_prime,
+    )
     C = compiled(G)
     return answer(G, C, _classify_world(C, d, None))
 
@@ -516,7 +525,14 @@ def is_reversible_by_strategies(
     >>> [is_reversible_by_strategies(G, "safe", "step", pair=p) for p in ("strong", "weak")]
     [False, True]
     """
-    d = Definition.build(KIND, pair=pair, hold=hold, metric=metric, eps=eps, eps_prime=eps_prime)
+    d = Definition.build(
+        KIND,
+        pair=pair,
+        hold=hold,
+        metric=check_metric("metric", metric),
+        eps=eps,
+        eps_prime=eps_prime,
+    )
     return _answer_pair(G, s, a, d)
 
 

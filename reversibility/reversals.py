@@ -32,6 +32,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
 import lts
+from lts._validate import require_state
 from lts.compiled import CompiledLTS
 from reversibility._kernels import (
     Succ,
@@ -53,7 +54,7 @@ from reversibility.definition import (
     check_budget,
     check_length,
 )
-from reversibility.errors import SearchBudgetExceeded, check_option, check_tolerance
+from reversibility.errors import SearchBudgetExceeded, check_metric, check_option, check_tolerance
 from reversibility.holding import Metric
 
 __all__ = [
@@ -224,8 +225,8 @@ def shortest_reversal(
     e = check_tolerance("eps", eps)
     bound = check_length("max_length", max_length, required=False)
     for what, x in (("source", source), ("target", target)):
-        if x not in G:
-            raise lts.LtsError(f"{what} {x!r} is not a state of the world")
+        require_state(G, x, what)
+    check_metric("metric", metric)
     d = lts.metrics.discrete if metric is None else metric
 
     def inside(x: Any) -> bool:
@@ -414,13 +415,12 @@ def conformant_reversal(
     else:
         sources = [source]
     for x in sources:
-        if not _is_state(G, x):
-            raise lts.LtsError(f"source {x!r} is not a state of the world")
-    if not _is_state(G, target):
-        raise lts.LtsError(f"target {target!r} is not a state of the world")
+        require_state(G, x, "source")
+    require_state(G, target, "target")
     # Every execution stays among the states reachable from the sources.
     C = reachable_world(G, sources)
     start = frozenset(state_index(C, x, "source") for x in sources)
+    check_metric("metric", metric)
     d = lts.metrics.discrete if metric is None else metric
     states = C.states
     return _belief_search(
@@ -475,6 +475,8 @@ def sequence_reversible_mask(
     >>> sequence_reversible_mask(C).tolist(), sequence_reversible_mask(C, pair="weak").tolist()
     ([False, True, True], [True, True, True])
     """
+    if not isinstance(C, CompiledLTS):
+        raise lts.LtsTypeError(f"C={C!r} is {type(C).__name__}, expected a CompiledLTS")
     check_option("pair", pair, PAIRS)
     ep = check_tolerance("eps_prime", eps_prime)
     ptr = C.pairs().ptr
@@ -593,7 +595,7 @@ def classify_sequences(
         KIND,
         pair=pair,
         hold=hold,
-        metric=metric,
+        metric=check_metric("metric", metric),
         eps=eps,
         eps_prime=eps_prime,
         max_length=max_length,
@@ -726,20 +728,13 @@ def is_reversible_by_sequences(
         KIND,
         pair=pair,
         hold=hold,
-        metric=metric,
+        metric=check_metric("metric", metric),
         eps=eps,
         eps_prime=eps_prime,
         max_length=max_length,
         budget=budget,
     )
     return _answer_pair(G, s, a, d)
-
-
-def _is_state(G: nx.MultiDiGraph, x: Any) -> bool:
-    try:
-        return x in G
-    except TypeError:
-        return False
 
 
 #: The sequences kind of reverse (:mod:`reversibility.kinds`).

@@ -55,9 +55,19 @@ except ImportError as err:  # pragma: no cover - gymnasium comes with the test e
         "(or pip install gymnasium)"
     ) from err
 
+import lts
+from lts._validate import require_count, require_hashable, require_index, require_seed
 from lts.errors import ReversibilityError
 
-__all__ = ["MASKED", "UNKNOWN", "ReversibilityShield", "ShieldError", "default_key", "goal_states"]
+__all__ = [
+    "MASKED",
+    "UNKNOWN",
+    "ReversibilityShield",
+    "ShieldError",
+    "ShieldTypeError",
+    "default_key",
+    "goal_states",
+]
 
 #: What :meth:`ReversibilityShield.step` does with a masked action.
 MASKED = ("replace", "refuse")
@@ -80,6 +90,21 @@ class ShieldError(ReversibilityError, ValueError):
     """
 
 
+class ShieldTypeError(ShieldError, TypeError):
+    """A shield built or driven with a value of the wrong type (not an env, a float action).
+
+    Examples
+    --------
+    >>> issubclass(ShieldTypeError, TypeError), issubclass(ShieldTypeError, ShieldError)
+    (True, True)
+    """
+
+
+def _require_callable(name: str, value: Any) -> None:
+    if value is not None and not callable(value):
+        raise ShieldTypeError(f"{name}={value!r} must be callable or None")
+
+
 def default_key(obs: Any) -> Hashable:
     """An observation as a hashable state: an integer, or a flat tuple of numbers.
 
@@ -88,11 +113,16 @@ def default_key(obs: Any) -> Hashable:
     >>> default_key(np.int64(7)), default_key(np.array([1, 2]))
     (7, (1, 2))
     """
-    a = np.asarray(obs)
+    try:
+        a = np.asarray(obs)
+    except (TypeError, ValueError) as err:  # ragged
+        raise ShieldError(f"observation {obs!r} is not a number or an array") from err
     if a.ndim == 0:
         value = a.item()
-        return int(value) if isinstance(value, int | np.integer) else value
-    return tuple(a.ravel().tolist())
+        value = int(value) if isinstance(value, int | np.integer) else value
+    else:
+        value = tuple(a.ravel().tolist())
+    return require_hashable(value, "observation")
 
 
 def goal_states(world: nx.MultiDiGraph) -> frozenset[Hashable]:
@@ -107,7 +137,7 @@ def goal_states(world: nx.MultiDiGraph) -> frozenset[Hashable]:
     >>> sorted(goal_states(lts.from_gymnasium("FrozenLake-v1")))
     [15]
     """
-    terminal = world.graph.get("terminal", frozenset())
+    terminal = lts.check_world(world).graph.get("terminal", frozenset())
     return frozenset(
         t for _, t, d in world.edges(data=True) if t in terminal and d.get("reward", 0.0) > 0
     )
@@ -210,6 +240,24 @@ class ReversibilityShield(gymnasium.Wrapper):
         masked: str = "replace",
         seed: int | np.random.Generator | None = None,
     ) -> None:
+        if not isinstance(env, gymnasium.Env):
+            raise ShieldTypeError(f"env={env!r} is {type(env).__name__}, expected a gymnasium.Env")
+        if world is not None:
+            lts.check_world(world)
+        if learner is not None and not isinstance(learner, ReversibilityLearner):
+            raise ShieldTypeError(
+                f"learner={learner!r} is {type(learner).__name__}, expected a ReversibilityLearner"
+            )
+        _require_callable("key", key)
+        _require_callable("state_of", state_of)
+        if not isinstance(learn, bool):
+            raise ShieldTypeError(f"learn={learn!r} must be True or False")
+        if reverse_pairs is not None and not isinstance(reverse_pairs, Mapping):
+            raise ShieldTypeError(f"reverse_pairs={reverse_pairs!r} must be a mapping or None")
+        for what, value in (("labels", labels), ("goals", goals)):
+            if value is not None and (isinstance(value, str) or not isinstance(value, Iterable)):
+                raise ShieldTypeError(f"{what}={value!r} must be a collection or None")
+        require_seed(seed)
         super().__init__(env)
         if not isinstance(env.action_space, spaces.Discrete):
             raise ShieldError(f"the shield needs a Discrete action space, got {env.action_space!r}")
@@ -220,7 +268,11 @@ class ReversibilityShield(gymnasium.Wrapper):
         self.masked = check_option("masked", masked, MASKED)
         self.unknown = check_option("unknown", unknown, UNKNOWN)
         n = int(env.action_space.n)
-        self.labels: tuple[Hashable, ...] = tuple(range(n)) if labels is None else tuple(labels)
+        self.labels: tuple[Hashable, ...] = (
+            tuple(range(n))
+            if labels is None
+            else tuple(require_hashable(a, "label") for a in labels)
+        )
         if len(self.labels) != n:
             raise ShieldError(f"{len(self.labels)} labels for {n} actions")
         self._index = {a: i for i, a in enumerate(self.labels)}
@@ -231,7 +283,11 @@ class ReversibilityShield(gymnasium.Wrapper):
         self.learner = learner
         self.learn = learn
         self.reverse_pairs = dict(reverse_pairs or {})
-        self.goals: frozenset[Hashable] = frozenset(goals) if goals is not None else frozenset()
+        self.goals: frozenset[Hashable] = (
+            frozenset(require_hashable(g, "goal") for g in goals)
+            if goals is not None
+            else frozenset()
+        )
         self._table: dict[Hashable, npt.NDArray[np.int8]] = {}
         if world is not None:
             if goals is None:
@@ -290,6 +346,10 @@ class ReversibilityShield(gymnasium.Wrapper):
         ``None`` when it does not know: a state outside the world or without
         enabled actions (exact), no memory within ``δ`` (learned).
         """
+        require_hashable(state, "state")
+        return self._reversible(state, require_index(action, len(self.labels), "action"))
+
+    def _reversible(self, state: Hashable, action: int) -> bool | None:
         if self.learner is None:
             row = self._table.get(state)
             return None if row is None else bool(row[action])
@@ -308,6 +368,7 @@ class ReversibilityShield(gymnasium.Wrapper):
         >>> ReversibilityShield(env, world=lts.from_gymnasium(env)).mask(25)[0].tolist()
         [1, 1, 0, 1]
         """
+        require_hashable(state, "state")
         n = len(self.labels)
         if self.learner is not None:
             # The learned verdicts change only when a memory is added: cache them till then.
@@ -318,7 +379,7 @@ class ReversibilityShield(gymnasium.Wrapper):
             cached = self._cache.get(state)
             if cached is not None:
                 return cached[0].copy(), cached[1]
-        verdicts = [self.reversible(state, i) for i in range(n)]
+        verdicts = [self._reversible(state, i) for i in range(n)]
         if self.learner is None or self.unknown == "cautious":
             m = np.array([v is True for v in verdicts], dtype=np.int8)
             if not m.any() and self.learner is not None:
@@ -348,6 +409,8 @@ class ReversibilityShield(gymnasium.Wrapper):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[Any, dict[str, Any]]:
         """Reset the environment; ``info["action_mask"]`` is the mask at the start."""
+        if seed is not None:
+            require_count(seed, "seed")
         obs, info = self.env.reset(seed=seed, options=options)
         if seed is not None:
             self._rng = np.random.default_rng(seed)
@@ -356,6 +419,10 @@ class ReversibilityShield(gymnasium.Wrapper):
 
     def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
         """Step with ``action`` if allowed; otherwise replace or refuse it (``masked``)."""
+        if isinstance(action, bool | np.bool_) or not isinstance(action, int | np.integer):
+            raise ShieldTypeError(
+                f"action {action!r} is {type(action).__name__}, expected an integer index"
+            )
         a = int(action)
         replaced = None
         if not 0 <= a < len(self.labels):

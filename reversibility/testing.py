@@ -20,6 +20,7 @@ from hypothesis import strategies as st
 from hypothesis.stateful import RuleBasedStateMachine, rule
 
 from lts.errors import ReversibilityError
+from reversibility.errors import OptionTypeError
 
 __all__ = ["IrreversibleStep", "ReversibilityMachine", "equality", "undoable"]
 
@@ -173,9 +174,15 @@ def undoable(
     >>> machine.add(k=2); machine.n
     2
     """
+    if not isinstance(undo, str) and not callable(undo):
+        raise OptionTypeError(
+            f"undo={undo!r} must be the name of a method or a callable, got {type(undo).__name__}"
+        )
     passed = {k: strategies.pop(k) for k in ("target", "targets") if k in strategies}
 
     def decorate(f: Callable[..., Any]) -> Callable[..., Any]:
+        if not callable(f):
+            raise OptionTypeError(f"undoable decorates a method, got {f!r}")
         name = getattr(f, "__name__", repr(f))
         undo_name = undo if isinstance(undo, str) else getattr(undo, "__name__", repr(undo))
 

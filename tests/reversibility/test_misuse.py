@@ -1,0 +1,855 @@
+"""Every public function of ``reversibility`` refuses bad values with the project's errors.
+
+The sweep enumerates ``__all__`` of ``reversibility`` and of each of its
+public submodules (and the public methods of the classes they export), so a
+new public function without a case here fails
+:func:`test_every_public_callable_has_a_case`. Each case calls a function
+with one bad value and names the kind of error expected:
+
+* ``TYPE``: a :class:`~lts.ReversibilityError` that is also a :class:`TypeError`;
+* ``VALUE``: a :class:`~lts.ReversibilityError` that is also a :class:`ValueError`;
+* ``HYPOTHESIS``: Hypothesis's ``InvalidArgument`` (its API style, for strategies).
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import inspect
+import math
+import types
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import networkx as nx
+import pytest
+from hypothesis import strategies as st
+from hypothesis.errors import InvalidArgument
+
+import lts
+import reversibility as rv
+import reversibility.bulk
+import reversibility.checking
+import reversibility.classification
+import reversibility.cli
+import reversibility.definition
+import reversibility.drawing
+import reversibility.empirical
+import reversibility.errors
+import reversibility.examples
+import reversibility.holding
+import reversibility.kinds
+import reversibility.model
+import reversibility.pairs
+import reversibility.plans
+import reversibility.probability
+import reversibility.returns
+import reversibility.reversals
+import reversibility.shield
+import reversibility.testing
+from lts.metrics import manhattan
+from reversibility import Reversibility, ReversibilityLearner, ReversibilityModel
+from reversibility.empirical import NearestIndex
+from reversibility.examples import LavaGrid, TextBuffer
+from reversibility.kinds import KINDS
+
+gym = pytest.importorskip("gymnasium")
+
+MODULES = [
+    rv,
+    reversibility.bulk,
+    reversibility.checking,
+    reversibility.classification,
+    reversibility.cli,
+    reversibility.definition,
+    reversibility.drawing,
+    reversibility.empirical,
+    reversibility.errors,
+    reversibility.examples,
+    reversibility.holding,
+    reversibility.kinds,
+    reversibility.model,
+    reversibility.pairs,
+    reversibility.plans,
+    reversibility.probability,
+    reversibility.returns,
+    reversibility.reversals,
+    reversibility.shield,
+    reversibility.testing,
+]
+
+TYPE, VALUE, HYPOTHESIS = "type", "value", "hypothesis"
+
+G = lts.from_transitions([(0, "a", 1), (1, "b", 0)])
+V = lts.from_transitions([((0, 0), "r", (1, 0)), ((1, 0), "l", (0, 0))])
+R = Reversibility(0, "a", 1, "b")
+NAN = math.nan
+LAYOUT = "#####\n#A.L#\n#...#\n#####"
+
+
+def _mdp() -> nx.MultiDiGraph:
+    M = nx.MultiDiGraph()
+    M.add_edge(0, 1, key="a", prob=0.5)
+    M.add_edge(0, 0, key="a", prob=0.5)
+    M.add_edge(1, 0, key="b", prob=1.0)
+    return M
+
+
+P = _mdp()
+
+
+@functools.cache
+def _env_world() -> tuple[Any, nx.MultiDiGraph]:
+    env = gym.make("CliffWalking-v1")
+    return env, lts.from_gymnasium(env)
+
+
+def _shield(**options: Any) -> Any:
+    env, world = _env_world()
+    return reversibility.shield.ReversibilityShield(env, world=world, **options)
+
+
+def _learner(**options: Any) -> ReversibilityLearner:
+    return ReversibilityLearner(**{"delta": 1, "eps": 1, **options})
+
+
+def _learned() -> ReversibilityLearner:
+    learner = _learner()
+    learner.remember((0,), "a", 0.0)
+    return learner
+
+
+def _check_args(**values: Any) -> argparse.Namespace:
+    parser = argparse.ArgumentParser()
+    reversibility.checking.add_check_options(parser)
+    args = parser.parse_args([])
+    for k, v in values.items():
+        setattr(args, k, v)
+    return args
+
+
+# Public callables that take no value that could be bad, with the reason.
+NO_BAD_VALUES = {
+    "reversibility.checking.CheckReport": "the record check() builds from a validated world",
+    "reversibility.checking.CheckReport.summary": "takes no parameters",
+    "reversibility.checking.CheckReport.to_dict": "takes no parameters",
+    "reversibility.reversals.ConformantResult": "the record conformant_reversal() returns",
+    "reversibility.definition.Definition": "a frozen record; Definition.build validates it",
+    "reversibility.definition.Kind": "the registry's record, built once per kind by the library",
+    "reversibility.definition.Hold": "a typing.Literal alias",
+    "reversibility.definition.Pair": "a typing.Literal alias",
+    "reversibility.holding.Metric": "a typing alias of the metric callables",
+    "reversibility.model.ModelBase": "takes no parameters",
+    "reversibility.model.ModelBase.reverses_for": "abstract (NotImplementedError by convention)",
+    "reversibility.model.ModelBase.explicit": "takes no parameters",
+    "reversibility.model.ReversibilityModel.explicit": "takes no parameters",
+    "reversibility.plans.PlanReport": "the record check_plan() returns",
+    "reversibility.plans.PlanStep": "the record check_plan() returns",
+    "reversibility.holding.Reversibility": "a named tuple; as_reversibility and models validate",
+    "reversibility.model.Rule": "a named tuple; ReversibilityModel.add_rule validates",
+    "reversibility.returns.Strategy": "the record return_strategy() returns",
+    "reversibility.empirical.Comparison": "the record compare() returns",
+    "reversibility.empirical.Comparison.to_markdown": "takes no parameters",
+    "reversibility.empirical.Prediction": "the record ReversibilityLearner.explain returns",
+    "reversibility.empirical.RuleReport": "the record compare() fills",
+    "reversibility.examples.LavaGrid.copy": "takes no parameters",
+    "reversibility.examples.LavaGrid.state": "takes no parameters",
+    "reversibility.examples.TextBuffer.undo": "takes no parameters",
+    "reversibility.probability.PairProbabilities": "the record reversibility_probability returns",
+    "reversibility.probability.Regions": "the record probability_regions() returns",
+    "reversibility.probability.StateValues": "the record return_probability() returns",
+    "reversibility.testing.ReversibilityMachine": "takes no parameters",
+    "reversibility.testing.ReversibilityMachine.distance": "any two values compare (0 or 1)",
+    "reversibility.testing.ReversibilityMachine.snapshot": "abstract (NotImplementedError)",
+    "reversibility.testing.equality": "any two values compare (0 or 1)",
+}
+
+# Public callables known to accept bad values, each with the strict xfail test
+# that fails once they are fixed (and then moves into CASES).
+KNOWN_GAPS: dict[str, str] = {
+    "reversibility.bulk.classify_compiled": "test_gap_classify_compiled_takes_a_graph",
+    "reversibility.definition.Definition.build": "test_gap_definition_build_takes_a_name",
+}
+
+# name -> list of (description, call, kind)
+CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
+    # classification
+    "reversibility.classification.classify": [
+        ("None world", lambda: rv.classify(None), TYPE),
+        ("a DiGraph", lambda: rv.classify(nx.DiGraph()), TYPE),
+        ("metric a string", lambda: rv.classify(G, metric="manhattan"), TYPE),
+        ("unknown reverses", lambda: rv.classify(G, reverses="paths"), VALUE),
+        ("eps a string", lambda: rv.classify(G, eps="1"), TYPE),
+        ("eps NaN", lambda: rv.classify(G, eps=NAN), VALUE),
+        ("pair None", lambda: rv.classify(G, pair=None), TYPE),
+    ],
+    "reversibility.classification.classify_reference": [
+        ("None world", lambda: rv.classify_reference(None), TYPE),
+        ("metric a string", lambda: rv.classify_reference(G, metric="manhattan"), TYPE),
+        (
+            "metric a string, no pairs",
+            lambda: rv.classify_reference(lts.from_transitions([]), metric="x"),
+            TYPE,
+        ),
+        ("hold unknown", lambda: rv.classify_reference(G, hold="firm"), VALUE),
+    ],
+    "reversibility.classification.is_reversible": [
+        ("None world", lambda: rv.is_reversible(None, 0, "a"), TYPE),
+        ("unhashable state", lambda: rv.is_reversible(G, [0], "a"), TYPE),
+        ("unknown state", lambda: rv.is_reversible(G, 9, "a"), VALUE),
+        ("unhashable action", lambda: rv.is_reversible(G, 0, ["a"]), TYPE),
+        (
+            "unhashable state, sequences",
+            lambda: rv.is_reversible(G, [0], "a", reverses="sequences", hold="weak"),
+            TYPE,
+        ),
+        (
+            "unhashable action, sequences",
+            lambda: rv.is_reversible(G, 0, {}, reverses="sequences", hold="weak"),
+            TYPE,
+        ),
+        (
+            "unhashable state, strategies",
+            lambda: rv.is_reversible(G, [0], "a", reverses="strategies"),
+            TYPE,
+        ),
+        (
+            "unknown state, strategies",
+            lambda: rv.is_reversible(G, 9, "a", reverses="strategies"),
+            VALUE,
+        ),
+        ("metric a string", lambda: rv.is_reversible(G, 0, "a", metric="manhattan"), TYPE),
+        ("max_length a float", lambda: rv.is_reversible(G, 0, "a", max_length=1.5), TYPE),
+    ],
+    "reversibility.classification.enabled_pairs": [
+        ("None", lambda: reversibility.classification.enabled_pairs(None), TYPE),
+    ],
+    # reversals
+    "reversibility.reversals.classify_sequences": [
+        ("None world", lambda: rv.classify_sequences(None), TYPE),
+        ("metric a string", lambda: rv.classify_sequences(G, metric="d"), TYPE),
+        (
+            "budget zero",
+            lambda: rv.classify_sequences(G, hold="strong", max_length=2, budget=0),
+            VALUE,
+        ),
+    ],
+    "reversibility.reversals.conformant_reversal": [
+        ("None world", lambda: rv.conformant_reversal(None, 0, 0, max_length=2), TYPE),
+        ("unhashable source", lambda: rv.conformant_reversal(G, [0], 0, max_length=2), TYPE),
+        ("unhashable target", lambda: rv.conformant_reversal(G, 0, [0], max_length=2), TYPE),
+        ("unknown source", lambda: rv.conformant_reversal(G, {9}, 0, max_length=2), VALUE),
+        ("unknown target", lambda: rv.conformant_reversal(G, 0, 9, max_length=2), VALUE),
+        ("empty belief", lambda: rv.conformant_reversal(G, set(), 0, max_length=2), VALUE),
+        ("no max_length", lambda: rv.conformant_reversal(G, 0, 0, max_length=None), VALUE),
+        ("max_length a float", lambda: rv.conformant_reversal(G, 0, 0, max_length=2.0), TYPE),
+        (
+            "budget a string",
+            lambda: rv.conformant_reversal(G, 0, 0, max_length=2, budget="x"),
+            TYPE,
+        ),
+        (
+            "metric a string",
+            lambda: rv.conformant_reversal(G, 0, 0, max_length=2, metric="m"),
+            TYPE,
+        ),
+    ],
+    "reversibility.reversals.shortest_reversal": [
+        ("None world", lambda: rv.shortest_reversal(None, 0, 0), TYPE),
+        ("unhashable source", lambda: rv.shortest_reversal(G, [0], 0), TYPE),
+        ("unknown target", lambda: rv.shortest_reversal(G, 0, 9), VALUE),
+        ("negative max_length", lambda: rv.shortest_reversal(G, 0, 0, max_length=-1), VALUE),
+        ("metric a string", lambda: rv.shortest_reversal(G, 0, 0, metric="manhattan"), TYPE),
+    ],
+    "reversibility.reversals.is_reversible_by_sequences": [
+        (
+            "unhashable state",
+            lambda: reversibility.reversals.is_reversible_by_sequences(G, [0], "a"),
+            TYPE,
+        ),
+        (
+            "unknown state",
+            lambda: reversibility.reversals.is_reversible_by_sequences(G, 9, "a"),
+            VALUE,
+        ),
+        (
+            "metric a string",
+            lambda: reversibility.reversals.is_reversible_by_sequences(G, 0, "a", metric="m"),
+            TYPE,
+        ),
+    ],
+    "reversibility.reversals.scc_labels": [
+        ("None", lambda: reversibility.reversals.scc_labels(None), TYPE),
+    ],
+    "reversibility.reversals.sequence_reversible_mask": [
+        ("None", lambda: reversibility.reversals.sequence_reversible_mask(None), TYPE),
+        ("a graph", lambda: reversibility.reversals.sequence_reversible_mask(G), TYPE),
+        (
+            "pair unknown",
+            lambda: reversibility.reversals.sequence_reversible_mask(lts.compile(G), pair="x"),
+            VALUE,
+        ),
+    ],
+    # returns
+    "reversibility.returns.classify_strategies": [
+        ("None world", lambda: rv.classify_strategies(None), TYPE),
+        ("metric a string", lambda: rv.classify_strategies(G, metric="d"), TYPE),
+        ("hold unknown", lambda: rv.classify_strategies(G, hold="firm"), VALUE),
+    ],
+    "reversibility.returns.return_strategy": [
+        ("None world", lambda: rv.return_strategy(None, {0}), TYPE),
+        ("targets None", lambda: rv.return_strategy(G, None), TYPE),
+        ("unhashable target", lambda: rv.return_strategy(G, [[0]]), TYPE),
+        ("unknown target", lambda: rv.return_strategy(G, [9]), VALUE),
+        ("a state as targets", lambda: rv.return_strategy(G, 0), VALUE),
+        ("guarantee unknown", lambda: rv.return_strategy(G, {0}, guarantee="x"), VALUE),
+    ],
+    "reversibility.returns.is_reversible_by_strategies": [
+        (
+            "unhashable state",
+            lambda: reversibility.returns.is_reversible_by_strategies(G, [0], "a"),
+            TYPE,
+        ),
+        (
+            "unhashable action",
+            lambda: reversibility.returns.is_reversible_by_strategies(G, 0, ["a"]),
+            TYPE,
+        ),
+        (
+            "metric a string",
+            lambda: reversibility.returns.is_reversible_by_strategies(G, 0, "a", metric="m"),
+            TYPE,
+        ),
+    ],
+    # plans
+    "reversibility.plans.check_plan": [
+        ("None world", lambda: rv.check_plan(None, 0, ["a"]), TYPE),
+        ("unhashable start", lambda: rv.check_plan(G, [0], ["a"]), TYPE),
+        ("unknown start", lambda: rv.check_plan(G, 9, ["a"]), VALUE),
+        ("unhashable home", lambda: rv.check_plan(G, 0, ["a"], home=[1]), TYPE),
+        ("plan None", lambda: rv.check_plan(G, 0, None), TYPE),
+        ("plan an int", lambda: rv.check_plan(G, 0, 5), TYPE),
+        ("unhashable action", lambda: rv.check_plan(G, 0, [["a"]]), TYPE),
+        ("metric a string", lambda: rv.check_plan(G, 0, ["a"], metric="manhattan"), TYPE),
+        ("guarantee unknown", lambda: rv.check_plan(G, 0, ["a"], guarantee="x"), VALUE),
+    ],
+    # pairs
+    "reversibility.pairs.candidate_reverses": [
+        ("None world", lambda: rv.candidate_reverses(None, 0, "a", 1), TYPE),
+        ("unhashable state", lambda: rv.candidate_reverses(G, [0], "a", 1), TYPE),
+        ("unknown state", lambda: rv.candidate_reverses(G, 9, "a", 1), VALUE),
+        ("metric a string", lambda: rv.candidate_reverses(G, 0, "a", 1, metric="m"), TYPE),
+        ("eps_prime negative", lambda: rv.candidate_reverses(G, 0, "a", 1, eps_prime=-1), VALUE),
+        (
+            "reverses sequences",
+            lambda: rv.candidate_reverses(G, 0, "a", 1, reverses="sequences"),
+            VALUE,
+        ),
+    ],
+    # holding
+    "reversibility.holding.as_reversibility": [
+        ("None", lambda: rv.as_reversibility(None), VALUE),
+        ("a pair", lambda: rv.as_reversibility(("s", "a")), VALUE),
+    ],
+    "reversibility.holding.Reversibility.from_pairs": [
+        ("None", lambda: Reversibility.from_pairs(None), TYPE),
+        ("flat", lambda: Reversibility.from_pairs((0, "a", 1, "b")), TYPE),
+    ],
+    "reversibility.holding.forward_outcomes": [
+        ("None world", lambda: rv.forward_outcomes(None, R), TYPE),
+        ("eps_prime negative", lambda: rv.forward_outcomes(G, R, eps_prime=-1), VALUE),
+        ("metric a string", lambda: rv.forward_outcomes(G, R, metric="manhattan"), TYPE),
+        ("unknown source", lambda: rv.forward_outcomes(G, Reversibility(9, "a", 1, "b")), VALUE),
+    ],
+    "reversibility.holding.holds": [
+        ("None world", lambda: rv.holds(None, R), TYPE),
+        ("r None", lambda: rv.holds(G, None), VALUE),
+        ("strength unknown", lambda: rv.holds(G, R, strength="x"), VALUE),
+        ("metric a string", lambda: rv.holds(G, R, metric="manhattan"), TYPE),
+        ("unknown source", lambda: rv.holds(G, Reversibility(9, "a", 1, "b")), VALUE),
+        (
+            "unhashable source",
+            lambda: rv.holds(G, Reversibility([0], "a", 1, "b")),  # type: ignore[arg-type]
+            TYPE,
+        ),
+    ],
+    "reversibility.holding.holds_strongly": [
+        ("metric a string", lambda: rv.holds_strongly(G, R, metric="m"), TYPE),
+        ("eps NaN", lambda: rv.holds_strongly(G, R, eps=NAN), VALUE),
+    ],
+    "reversibility.holding.holds_weakly": [
+        ("metric a string", lambda: rv.holds_weakly(G, R, metric="m"), TYPE),
+        ("eps a string", lambda: rv.holds_weakly(G, R, eps="0"), TYPE),
+    ],
+    "reversibility.holding.post_action": [
+        ("None world", lambda: reversibility.holding.post_action(None, 0, "a"), TYPE),
+        ("unhashable state", lambda: reversibility.holding.post_action(G, [0], "a"), TYPE),
+        ("unknown state", lambda: reversibility.holding.post_action(G, 9, "a"), VALUE),
+    ],
+    # model
+    "reversibility.model.ModelBase.candidates": [
+        ("None world", lambda: ReversibilityModel().candidates(None), TYPE),
+    ],
+    "reversibility.model.ModelBase.prune": [
+        ("None world", lambda: ReversibilityModel().prune(None), TYPE),
+        ("hold unknown", lambda: ReversibilityModel().prune(G, hold="x"), VALUE),
+        ("metric a string", lambda: ReversibilityModel().prune(G, metric="manhattan"), TYPE),
+        ("eps negative", lambda: ReversibilityModel().prune(G, eps=-1), VALUE),
+    ],
+    "reversibility.model.ReversibilityModel": [
+        ("entries an int", lambda: ReversibilityModel(entries=5), TYPE),
+        ("entries a string", lambda: ReversibilityModel(entries="abcd"), TYPE),
+        ("an entry an int", lambda: ReversibilityModel(entries=[5]), VALUE),
+        ("rules an int", lambda: ReversibilityModel(rules=5), TYPE),
+        ("a rule an int", lambda: ReversibilityModel(rules=[5]), TYPE),
+        ("a rule of one", lambda: ReversibilityModel(rules=[("a",)]), TYPE),
+        ("unhashable rule action", lambda: ReversibilityModel(rules=[([], "b")]), TYPE),
+    ],
+    "reversibility.model.ReversibilityModel.add": [
+        ("None", lambda: ReversibilityModel().add(None), VALUE),
+        ("unhashable source", lambda: ReversibilityModel().add(([0], "a", 1, "b")), TYPE),
+    ],
+    "reversibility.model.ReversibilityModel.add_rule": [
+        ("unhashable action", lambda: ReversibilityModel().add_rule([], "b"), TYPE),
+        ("expect an int", lambda: ReversibilityModel().add_rule("a", "b", expect=3), TYPE),
+    ],
+    "reversibility.model.ReversibilityModel.reverses_for": [
+        ("unhashable source", lambda: ReversibilityModel().reverses_for([], "a", 1), TYPE),
+        ("unhashable action", lambda: ReversibilityModel().reverses_for(0, {}, 1), TYPE),
+    ],
+    "reversibility.model.Rule.matches": [
+        ("None", lambda: rv.Rule("a", "b").matches(None), VALUE),
+    ],
+    "reversibility.model.Shift": [
+        ("None", lambda: rv.Shift(None), TYPE),
+        ("a string", lambda: rv.Shift("12"), TYPE),
+        ("string coordinates", lambda: rv.Shift(["x"]), TYPE),
+        ("NaN", lambda: rv.Shift([NAN]), VALUE),
+    ],
+    # checking
+    "reversibility.checking.check": [
+        ("None world", lambda: rv.check(None), TYPE),
+        ("unhashable initial", lambda: rv.check(G, initial=[[0]]), TYPE),
+        ("unknown initial", lambda: rv.check(G, initial=[9]), VALUE),
+        ("unknown single initial", lambda: rv.check(G, initial=9), VALUE),
+        ("metric a string", lambda: rv.check(G, metric="manhattan"), TYPE),
+        ("unknown reverses", lambda: rv.check(G, reverses="x"), VALUE),
+    ],
+    "reversibility.checking.assert_reversible": [
+        ("None world", lambda: rv.assert_reversible(None), TYPE),
+        ("unknown option", lambda: rv.assert_reversible(G, bogus=1), TYPE),
+        ("metric a string", lambda: rv.assert_reversible(G, metric="manhattan"), TYPE),
+    ],
+    "reversibility.checking.initial_states": [
+        ("None world", lambda: reversibility.checking.initial_states(None), TYPE),
+        ("unhashable", lambda: reversibility.checking.initial_states(G, [[0]]), TYPE),
+        ("unknown", lambda: reversibility.checking.initial_states(G, [9]), VALUE),
+        (
+            "unknown frozenset",
+            lambda: reversibility.checking.initial_states(G, frozenset({9})),
+            VALUE,
+        ),
+    ],
+    "reversibility.checking.CheckReport.verdict": [
+        ("unhashable state", lambda: rv.check(G).verdict([0], "a"), TYPE),
+        ("unknown pair", lambda: rv.check(G).verdict(9, "a"), VALUE),
+    ],
+    "reversibility.checking.CheckReport.trace": [
+        ("unhashable state", lambda: rv.check(G).trace([0]), TYPE),
+        ("unknown state", lambda: rv.check(G).trace(9), VALUE),
+    ],
+    "reversibility.checking.CheckReport.witness": [
+        ("unhashable action", lambda: rv.check(G).witness(0, ["a"]), TYPE),
+        ("unknown pair", lambda: rv.check(G).witness(9, "a"), VALUE),
+    ],
+    "reversibility.checking.CheckReport.start": [
+        ("unhashable state", lambda: rv.check(G).start({}), TYPE),
+        ("unknown state", lambda: rv.check(G).start(9), VALUE),
+    ],
+    "reversibility.checking.CheckReport.format_witness": [
+        ("unknown pair", lambda: rv.check(G).format_witness(0, "zz"), VALUE),
+    ],
+    "reversibility.checking.add_check_options": [
+        ("None", lambda: reversibility.checking.add_check_options(None), TYPE),
+    ],
+    "reversibility.checking.run_check": [
+        ("args None", lambda: reversibility.checking.run_check(None, G, label="x"), TYPE),
+        (
+            "world None",
+            lambda: reversibility.checking.run_check(_check_args(), None, label="x"),
+            TYPE,
+        ),
+    ],
+    "reversibility.checking.system_worlds": [
+        ("args None", lambda: reversibility.checking.system_worlds(None), TYPE),
+    ],
+    "reversibility.cli.register": [
+        ("None", lambda: reversibility.cli.register(None), TYPE),
+    ],
+    # definition, kinds, errors
+    "reversibility.definition.check_budget": [
+        ("a string", lambda: reversibility.definition.check_budget("x"), TYPE),
+        ("zero", lambda: reversibility.definition.check_budget(0), VALUE),
+    ],
+    "reversibility.definition.check_length": [
+        ("a string", lambda: reversibility.definition.check_length("m", "x", required=False), TYPE),
+        ("negative", lambda: reversibility.definition.check_length("m", -1, required=False), VALUE),
+        (
+            "None required",
+            lambda: reversibility.definition.check_length("m", None, required=True),
+            VALUE,
+        ),
+    ],
+    "reversibility.kinds.define": [
+        ("reverses an int", lambda: reversibility.kinds.define(reverses=5), TYPE),
+        ("eps a string", lambda: reversibility.kinds.define(eps="1"), TYPE),
+        ("budget a float", lambda: reversibility.kinds.define(budget=1.5), TYPE),
+    ],
+    "reversibility.kinds.kind_of": [
+        ("unknown", lambda: reversibility.kinds.kind_of("paths"), VALUE),
+        ("an int", lambda: reversibility.kinds.kind_of(5), TYPE),
+    ],
+    "reversibility.errors.check_option": [
+        ("an int", lambda: reversibility.errors.check_option("p", 5, ["a"]), TYPE),
+        ("unknown", lambda: reversibility.errors.check_option("p", "b", ["a"]), VALUE),
+    ],
+    "reversibility.errors.check_tolerance": [
+        ("a string", lambda: reversibility.errors.check_tolerance("eps", "1"), TYPE),
+        ("negative", lambda: reversibility.errors.check_tolerance("eps", -1), VALUE),
+        ("NaN", lambda: reversibility.errors.check_tolerance("eps", NAN), VALUE),
+    ],
+    "reversibility.errors.check_metric": [
+        ("a string", lambda: reversibility.errors.check_metric("metric", "manhattan"), TYPE),
+        ("a number", lambda: reversibility.errors.check_metric("metric", 1), TYPE),
+    ],
+    # empirical
+    "reversibility.empirical.ReversibilityLearner": [
+        ("seed -1", lambda: _learner(seed=-1), VALUE),
+        ("seed a string", lambda: _learner(seed="x"), TYPE),
+        ("seed a float", lambda: _learner(seed=1.5), TYPE),
+        ("seed a bool", lambda: _learner(seed=True), TYPE),
+        ("delta a string", lambda: _learner(delta="1"), TYPE),
+        ("delta NaN", lambda: _learner(delta=NAN), VALUE),
+        ("eps negative", lambda: _learner(eps=-1), VALUE),
+        ("metric a string", lambda: _learner(metric="manhattan"), TYPE),
+        ("metric None", lambda: _learner(metric=None), TYPE),
+        ("brute_force a string", lambda: _learner(brute_force="yes"), TYPE),
+    ],
+    "reversibility.empirical.ReversibilityLearner.memories": [
+        ("unhashable action", lambda: _learner().memories([]), TYPE),
+    ],
+    "reversibility.empirical.ReversibilityLearner.observe": [
+        ("None state", lambda: _learner().observe(None, "a", (0,)), TYPE),
+        ("unhashable action", lambda: _learner().observe((0,), [1], (0,)), TYPE),
+    ],
+    "reversibility.empirical.ReversibilityLearner.remember": [
+        ("distance NaN", lambda: _learner().remember((0,), "a", NAN), VALUE),
+        ("distance a string", lambda: _learner().remember((0,), "a", "x"), TYPE),
+        ("distance None", lambda: _learner().remember((0,), "a", None), TYPE),
+        ("unhashable action", lambda: _learner().remember((0,), {}, 0.0), TYPE),
+        ("string state", lambda: _learner().remember("ab", "a", 0.0), TYPE),
+    ],
+    "reversibility.empirical.ReversibilityLearner.explain": [
+        ("unhashable action", lambda: _learner().explain((0,), []), TYPE),
+        ("None state", lambda: _learned().explain(None, "a"), TYPE),
+        ("nested state", lambda: _learned().explain(((0,),), "a"), VALUE),
+        ("wrong length", lambda: _learned().explain((0, 1), "a"), VALUE),
+    ],
+    "reversibility.empirical.ReversibilityLearner.predict": [
+        ("unhashable action", lambda: _learner().predict((0,), []), TYPE),
+        ("string state", lambda: _learned().predict("x", "a"), TYPE),
+    ],
+    "reversibility.empirical.NearestIndex": [
+        ("metric an int", lambda: NearestIndex(metric=3), TYPE),
+        ("brute_force None", lambda: NearestIndex(brute_force=None), TYPE),
+    ],
+    "reversibility.empirical.NearestIndex.add": [
+        ("None", lambda: NearestIndex().add(None), TYPE),
+        ("a string", lambda: NearestIndex().add("ab"), TYPE),
+        ("nested", lambda: NearestIndex().add(((0,), (1,))), VALUE),
+    ],
+    "reversibility.empirical.NearestIndex.nearest": [
+        ("max_distance a string", lambda: NearestIndex().nearest((0,), max_distance="x"), TYPE),
+    ],
+    "reversibility.empirical.compare": [
+        ("model a string", lambda: rv.compare("x", G), TYPE),
+        ("model None", lambda: rv.compare(None, G), TYPE),
+        ("world None", lambda: rv.compare(ReversibilityModel(), None), TYPE),
+        ("hold unknown", lambda: rv.compare(ReversibilityModel(), G, hold="x"), VALUE),
+        ("metric a string", lambda: rv.compare(ReversibilityModel(), G, metric="m"), TYPE),
+    ],
+    "reversibility.empirical.empirical_world": [
+        ("None", lambda: rv.empirical_world(None, quantize=None), TYPE),
+        ("an int", lambda: rv.empirical_world(5, quantize=None), TYPE),
+        ("a pair", lambda: rv.empirical_world([(0, "a")], quantize=None), VALUE),
+        ("unhashable state", lambda: rv.empirical_world([([0], "a", 1)], quantize=None), TYPE),
+        ("unhashable action", lambda: rv.empirical_world([(0, [], 1)], quantize=None), TYPE),
+        ("quantize a string", lambda: rv.empirical_world([], quantize="x"), TYPE),
+        ("quantize negative", lambda: rv.empirical_world([], quantize=-1), VALUE),
+        ("quantize inf", lambda: rv.empirical_world([], quantize=math.inf), VALUE),
+    ],
+    # probability
+    "reversibility.probability.return_probability": [
+        ("None world", lambda: rv.return_probability(None, {0}), TYPE),
+        ("no probabilities", lambda: rv.return_probability(G, {0}), VALUE),
+        ("targets None", lambda: rv.return_probability(P, None), TYPE),
+        ("targets an int", lambda: rv.return_probability(P, 5), TYPE),
+        ("a state as targets", lambda: rv.return_probability(P, 0), VALUE),
+        ("unhashable target", lambda: rv.return_probability(P, [[0]]), TYPE),
+        ("unknown target", lambda: rv.return_probability(P, [9]), VALUE),
+        ("within negative", lambda: rv.return_probability(P, {0}, within=-1), VALUE),
+        ("within a float", lambda: rv.return_probability(P, {0}, within=1.5), TYPE),
+        ("precision a string", lambda: rv.return_probability(P, {0}, precision="x"), TYPE),
+        ("precision 1", lambda: rv.return_probability(P, {0}, precision=1), VALUE),
+        ("method unknown", lambda: rv.return_probability(P, {0}, method="x"), VALUE),
+        ("max_iterations 0", lambda: rv.return_probability(P, {0}, max_iterations=0), VALUE),
+        ("max_iterations a float", lambda: rv.return_probability(P, {0}, max_iterations=1.0), TYPE),
+    ],
+    "reversibility.probability.expected_return_time": [
+        ("None world", lambda: rv.expected_return_time(None, {0}), TYPE),
+        ("targets None", lambda: rv.expected_return_time(P, None), TYPE),
+        ("unknown target", lambda: rv.expected_return_time(P, [9]), VALUE),
+    ],
+    "reversibility.probability.reversibility_probability": [
+        ("None world", lambda: rv.reversibility_probability(None), TYPE),
+        ("within a string", lambda: rv.reversibility_probability(P, within="x"), TYPE),
+        ("precision 0", lambda: rv.reversibility_probability(P, precision=0), VALUE),
+    ],
+    "reversibility.probability.probability_regions": [
+        ("None world", lambda: reversibility.probability.probability_regions(None, {0}), TYPE),
+        ("targets None", lambda: reversibility.probability.probability_regions(P, None), TYPE),
+        ("unknown target", lambda: reversibility.probability.probability_regions(P, [9]), VALUE),
+    ],
+    # drawing
+    "reversibility.drawing.picture_graph": [
+        ("None world", lambda: reversibility.drawing.picture_graph(None), TYPE),
+        ("report an int", lambda: reversibility.drawing.picture_graph(G, report=5), TYPE),
+        ("witness an int", lambda: reversibility.drawing.picture_graph(G, witness=5), TYPE),
+        (
+            "unknown witness",
+            lambda: reversibility.drawing.picture_graph(G, witness=(9, "a")),
+            VALUE,
+        ),
+    ],
+    "reversibility.drawing.to_dot": [
+        ("None world", lambda: reversibility.drawing.to_dot(None), TYPE),
+        ("witness a triple", lambda: reversibility.drawing.to_dot(G, witness=(0, "a", 1)), TYPE),
+    ],
+    "reversibility.drawing.write_dot": [
+        ("path None", lambda: reversibility.drawing.write_dot(G, None), TYPE),
+        ("empty path", lambda: reversibility.drawing.write_dot(G, ""), VALUE),
+        ("world None", lambda: reversibility.drawing.write_dot(None, "x.dot"), TYPE),
+    ],
+    "reversibility.drawing.draw_png": [
+        ("path None", lambda: reversibility.drawing.draw_png(G, None), TYPE),
+        ("NUL in path", lambda: reversibility.drawing.draw_png(G, "a\x00.png"), VALUE),
+        ("seed a string", lambda: reversibility.drawing.draw_png(G, "x.png", seed="x"), TYPE),
+        (
+            "max_states negative",
+            lambda: reversibility.drawing.draw_png(G, "x.png", max_states=-1),
+            VALUE,
+        ),
+        ("world None", lambda: reversibility.drawing.draw_png(None, "x.png"), TYPE),
+    ],
+    # examples
+    "reversibility.examples.counter": [
+        ("negative", lambda: reversibility.examples.counter(-1), VALUE),
+        ("a float", lambda: reversibility.examples.counter(1.5), TYPE),
+        ("a string", lambda: reversibility.examples.counter("x"), TYPE),
+    ],
+    "reversibility.examples.hanoi": [
+        ("zero", lambda: reversibility.examples.hanoi(0), VALUE),
+        ("a bool", lambda: reversibility.examples.hanoi(True), TYPE),
+    ],
+    "reversibility.examples.migrations": [
+        ("negative", lambda: reversibility.examples.migrations(-1), VALUE),
+        ("None", lambda: reversibility.examples.migrations(None), TYPE),
+    ],
+    "reversibility.examples.sliding_puzzle": [
+        ("zero", lambda: reversibility.examples.sliding_puzzle(0, 3), VALUE),
+        ("a string", lambda: reversibility.examples.sliding_puzzle("a"), TYPE),
+    ],
+    "reversibility.examples.lava_grid": [
+        ("an int", lambda: reversibility.examples.lava_grid(5), TYPE),
+        ("a bad cell", lambda: reversibility.examples.lava_grid("zz"), VALUE),
+    ],
+    "reversibility.examples.LavaGrid": [
+        ("None", lambda: LavaGrid(None), TYPE),
+        ("no agent", lambda: LavaGrid("###"), VALUE),
+    ],
+    "reversibility.examples.LavaGrid.step": [
+        ("unknown action", lambda: LavaGrid(LAYOUT).step("fly"), VALUE),
+    ],
+    "reversibility.examples.TextBuffer": [
+        ("skip_empty_inserts a string", lambda: TextBuffer(skip_empty_inserts="x"), TYPE),
+    ],
+    "reversibility.examples.TextBuffer.insert": [
+        ("pos a string", lambda: TextBuffer().insert("x", "a"), TYPE),
+        ("pos a float", lambda: TextBuffer().insert(0.5, "a"), TYPE),
+        ("s an int", lambda: TextBuffer().insert(0, 5), TYPE),
+    ],
+    "reversibility.examples.TextBuffer.delete": [
+        ("n negative", lambda: TextBuffer().delete(0, -1), VALUE),
+        ("n a float", lambda: TextBuffer().delete(0, 1.5), TYPE),
+        ("pos None", lambda: TextBuffer().delete(None, 1), TYPE),
+    ],
+    # shield
+    "reversibility.shield.ReversibilityShield": [
+        ("env None", lambda: reversibility.shield.ReversibilityShield(None, world=G), TYPE),
+        ("env an int", lambda: reversibility.shield.ReversibilityShield(5, world=G), TYPE),
+        (
+            "world a DiGraph",
+            lambda: reversibility.shield.ReversibilityShield(_env_world()[0], world=nx.DiGraph()),
+            TYPE,
+        ),
+        (
+            "no world, no learner",
+            lambda: reversibility.shield.ReversibilityShield(_env_world()[0]),
+            VALUE,
+        ),
+        (
+            "learner an int",
+            lambda: reversibility.shield.ReversibilityShield(_env_world()[0], learner=3),
+            TYPE,
+        ),
+        ("seed -1", lambda: _shield(seed=-1), VALUE),
+        ("seed a string", lambda: _shield(seed="x"), TYPE),
+        ("key an int", lambda: _shield(key=3), TYPE),
+        ("learn a string", lambda: _shield(learn="yes"), TYPE),
+        ("labels too few", lambda: _shield(labels=[0]), VALUE),
+        ("unhashable label", lambda: _shield(labels=[[0], 1, 2, 3]), TYPE),
+        ("goals an int", lambda: _shield(goals=5), TYPE),
+        ("reverse_pairs a list", lambda: _shield(reverse_pairs=[1]), TYPE),
+        ("masked unknown", lambda: _shield(masked="x"), VALUE),
+        ("metric a string", lambda: _shield(metric="manhattan"), TYPE),
+    ],
+    "reversibility.shield.ReversibilityShield.reversible": [
+        ("unhashable state", lambda: _shield().reversible([0], 0), TYPE),
+        ("action a float", lambda: _shield().reversible(0, 0.5), TYPE),
+        ("action out of range", lambda: _shield().reversible(0, 9), VALUE),
+    ],
+    "reversibility.shield.ReversibilityShield.mask": [
+        ("unhashable state", lambda: _shield().mask([0]), TYPE),
+    ],
+    "reversibility.shield.ReversibilityShield.reset": [
+        ("seed a string", lambda: _shield().reset(seed="x"), TYPE),
+        ("seed negative", lambda: _shield().reset(seed=-1), VALUE),
+    ],
+    "reversibility.shield.ReversibilityShield.step": [
+        ("action a string", lambda: (s := _shield(), s.reset(seed=0), s.step("x")), TYPE),
+        ("action None", lambda: (s := _shield(), s.reset(seed=0), s.step(None)), TYPE),
+        ("action out of range", lambda: (s := _shield(), s.reset(seed=0), s.step(9)), VALUE),
+    ],
+    "reversibility.shield.default_key": [
+        ("unhashable", lambda: reversibility.shield.default_key({}), TYPE),
+        ("ragged", lambda: reversibility.shield.default_key([[1], [1, 2]]), VALUE),
+    ],
+    "reversibility.shield.goal_states": [
+        ("None", lambda: reversibility.shield.goal_states(None), TYPE),
+    ],
+    # testing
+    "reversibility.testing.undoable": [
+        ("undo an int", lambda: reversibility.testing.undoable(undo=5), TYPE),
+        (
+            "not a strategy",
+            lambda: reversibility.testing.undoable(undo="u", x=5)(lambda self, x: None),
+            HYPOTHESIS,
+        ),
+        ("decorates an int", lambda: reversibility.testing.undoable(undo="u")(5), TYPE),
+    ],
+}
+
+
+def _public_callables() -> Iterator[tuple[str, Any]]:
+    """Every public callable of reversibility, named where it is defined, with class methods."""
+    seen: set[str] = set()
+    for module in MODULES:
+        for name in module.__all__:
+            obj = getattr(module, name)
+            if isinstance(obj, types.ModuleType) or not callable(obj):
+                continue
+            if inspect.isclass(obj) and issubclass(obj, BaseException):
+                continue  # the errors themselves
+            if inspect.isclass(obj) or inspect.isfunction(obj):
+                key = f"{obj.__module__}.{obj.__qualname__}"
+            else:  # an instance or an alias
+                key = f"{module.__name__}.{name}"
+            if key in seen:
+                continue
+            seen.add(key)
+            yield key, obj
+            if inspect.isclass(obj):
+                for attr, value in vars(obj).items():
+                    if attr.startswith("_"):
+                        continue
+                    if isinstance(value, types.FunctionType | classmethod | staticmethod):
+                        yield f"{key}.{attr}", value
+
+
+def test_every_public_callable_has_a_case() -> None:
+    names = dict(_public_callables())
+    missing = sorted(set(names) - set(CASES) - set(NO_BAD_VALUES) - set(KNOWN_GAPS))
+    assert not missing, f"public callables of reversibility without a misuse case: {missing}"
+    assert all(CASES.values()), "every entry of CASES holds a case"
+    assert all(test in globals() for test in KNOWN_GAPS.values())
+    stale = sorted((set(CASES) | set(NO_BAD_VALUES) | set(KNOWN_GAPS)) - set(names))
+    assert not stale, f"cases for names that are not public callables of reversibility: {stale}"
+
+
+def test_the_exempt_ones_take_no_bad_values() -> None:
+    names = dict(_public_callables())
+    for key, reason in NO_BAD_VALUES.items():
+        if reason == "takes no parameters":
+            obj = names[key]
+            params = [p for p in inspect.signature(obj).parameters if p != "self"]
+            assert params == [], (key, params)
+
+
+ALL_CASES = [
+    pytest.param(call, kind, id=f"{name}: {what}")
+    for name, cases in CASES.items()
+    for what, call, kind in cases
+]
+
+
+@pytest.mark.parametrize(("call", "kind"), ALL_CASES)
+def test_misuse_raises_the_projects_error(
+    call: Callable[[], Any], kind: str, tmp_path: Any, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(tmp_path)  # a call that wrongly succeeds writes nothing into the tree
+    if kind == HYPOTHESIS:
+        with pytest.raises(InvalidArgument):
+            call()
+        return
+    with pytest.raises(lts.ReversibilityError) as info:
+        call()
+    err = info.value
+    if kind == TYPE:
+        assert isinstance(err, TypeError), repr(err)
+    else:
+        assert isinstance(err, ValueError) and not isinstance(err, TypeError), repr(err)
+    assert str(err), "the message says what was expected"
+
+
+@pytest.mark.xfail(strict=True, reason="reversibility/bulk.py takes the array world unchecked")
+def test_gap_classify_compiled_takes_a_graph() -> None:
+    with pytest.raises(lts.LtsTypeError):
+        reversibility.bulk.classify_compiled(G)  # type: ignore[arg-type]
+
+
+@pytest.mark.xfail(strict=True, reason="Definition.build takes a Kind and does not check it")
+def test_gap_definition_build_takes_a_name() -> None:
+    with pytest.raises(rv.OptionError):
+        rv.Definition.build("actions")  # type: ignore[arg-type]
+
+
+def test_the_valid_calls_still_work() -> None:
+    # The checks refuse the bad values only: the same calls with good ones answer.
+    assert rv.classify(V, metric=manhattan, eps=1) == {((0, 0), "r"): True, ((1, 0), "l"): True}
+    assert rv.check_plan(G, 0, ("a", "b")).steps[0].reversible
+    assert rv.conformant_reversal(G, 1, 0, max_length=2).status == "found"
+    assert rv.Shift((1, 2))((0, 0)) == (1, 2)
+    assert _learner(seed=None).predict((0,), "a") in (True, False)
+    assert reversibility.checking.initial_states(G, frozenset({0})) == frozenset({0})
+    assert isinstance(reversibility.testing.undoable(undo="u", x=st.integers()), Callable)
+    assert KINDS["actions"].name == "actions"
