@@ -19,9 +19,12 @@ from __future__ import annotations
 
 from collections import deque
 from collections.abc import Iterable
+from typing import Any
 
 import networkx as nx
 
+from lts._validate import require_count
+from lts.errors import LtsError, LtsTypeError
 from reversibility import ReversibilityModel, Shift
 
 __all__ = [
@@ -61,6 +64,12 @@ def _forward(x: int, b: int, *, step: int, box_length: int, wall: int) -> tuple[
     if moved < wanted:
         events.add("stall")
     return b + moved, b + moved, events
+
+
+def _require_integer(value: Any, what: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise LtsTypeError(f"{what} {value!r} is {type(value).__name__}, expected an integer")
+    return value
 
 
 def corridor(
@@ -111,7 +120,19 @@ def corridor(
     >>> sorted(G.successors((10, 10, 0)))
     [(0, 0, 10), (20, 20, 0)]
     """
-    lo, hi = wheel_range
+    require_count(step, "step", minimum=1)
+    require_count(box_length, "box_length", minimum=1)
+    _require_integer(wall, "wall")
+    if not isinstance(wheel_range, tuple) or len(wheel_range) != 2:
+        raise LtsTypeError(f"wheel_range={wheel_range!r} must be a pair (lo, hi) of integers")
+    lo, hi = (_require_integer(v, "wheel_range bound") for v in wheel_range)
+    if lo > hi:
+        raise LtsError(f"wheel_range={wheel_range!r} must have lo <= hi")
+    if isinstance(start_gaps, str | bytes) or not isinstance(start_gaps, Iterable):
+        raise LtsTypeError(f"start_gaps={start_gaps!r} must be an iterable of integers")
+    start_gaps = [_require_integer(g, "start gap") for g in start_gaps]
+    if not start_gaps:
+        raise LtsError("start_gaps is empty; expected at least one start")
     starts = [(0, 0, g) for g in start_gaps]  # (counter, robot position, box position)
     seen = set(starts)
     queue = deque(starts)
@@ -155,6 +176,7 @@ def wheel_model(*, step: int = STEP) -> ReversibilityModel:
     >>> len(R.rules)
     2
     """
+    require_count(step, "step", minimum=1)
     R = ReversibilityModel()
     R.add_rule((step, step), (-step, -step), expect=Shift((step, step)))
     R.add_rule((-step, -step), (step, step), expect=Shift((-step, -step)))

@@ -22,7 +22,7 @@ import networkx as nx
 
 import lts
 from refinement.errors import RefinementError, RefinementTypeError, Violation
-from reversibility import Reversibility
+from reversibility import Reversibility, as_reversibility
 
 __all__ = [
     "Composite",
@@ -99,6 +99,11 @@ class Composite:
     __slots__ = ("inner", "outer")
 
     def __init__(self, outer: Callable[[Any], Any], inner: Callable[[Any], Any]) -> None:
+        for what, f in (("outer", outer), ("inner", inner)):
+            if not callable(f):
+                raise RefinementTypeError(
+                    f"{what}={f!r} of a composite must be a callable state map"
+                )
         self.outer = outer
         self.inner = inner
 
@@ -126,10 +131,15 @@ class Projection:
     __slots__ = ("_need", "indices")
 
     def __init__(self, indices: Iterable[int]) -> None:
+        if isinstance(indices, str | bytes) or not isinstance(indices, Iterable):
+            raise RefinementTypeError(
+                f"projection indices must be an iterable of integers, got {indices!r}"
+            )
         idx = tuple(indices)
         for i in idx:
             if isinstance(i, bool) or not isinstance(i, int) or i < 0:
-                raise (RefinementError if isinstance(i, int) else RefinementTypeError)(
+                wrong_type = isinstance(i, bool) or not isinstance(i, int)
+                raise (RefinementTypeError if wrong_type else RefinementError)(
                     f"projection indices must be non-negative integers, got {i!r} in {idx!r}"
                 )
         if len(set(idx)) != len(idx):
@@ -163,6 +173,8 @@ class Projection:
         >>> sorted(projection((0,)).bind(G).coarse.nodes)
         [(0,), (1,)]
         """
+        if not isinstance(check, bool):
+            raise RefinementTypeError(f"check={check!r} must be a bool")
         if coarse is None:
             return quotient(fine, self)
         return Refinement(fine, coarse, self, check=check)
@@ -358,6 +370,17 @@ def _is_state_of(s: Any, G: nx.MultiDiGraph) -> bool:
         return False
 
 
+def _not_a_state(s: Any, which: str) -> RefinementError:
+    """The error for ``s``, not a state of the ``which`` world: a type error if unhashable."""
+    try:
+        hash(s)
+    except TypeError:
+        return RefinementTypeError(
+            f"state {s!r} is not hashable, so not a state of the {which} world"
+        )
+    return RefinementError(f"state {s!r} is not a state of the {which} world")
+
+
 def _same_world(G: nx.MultiDiGraph, H: nx.MultiDiGraph) -> bool:
     if G is H:
         return True
@@ -453,7 +476,7 @@ class Refinement:
     def __call__(self, s: Any) -> Any:
         """The image ``p(s)`` of a state of the fine world."""
         if not _is_state_of(s, self.fine):
-            raise RefinementError(f"state {s!r} is not a state of the fine world")
+            raise _not_a_state(s, "fine")
         table = self._table
         if table is not None and s in table:
             return table[s]
@@ -490,7 +513,7 @@ class Refinement:
         [(0, 1), (0, 2)]
         """
         if not _is_state_of(x, self.coarse):
-            raise RefinementError(f"state {x!r} is not a state of the coarse world")
+            raise _not_a_state(x, "coarse")
         if self._fibres is None:
             fibres: dict[Any, set[Any]] = {}
             for s, image in self.mapping.items():
@@ -518,6 +541,12 @@ class Refinement:
         except (TypeError, ValueError) as err:
             raise RefinementTypeError(f"{t!r} is not a (source, action, target) triple") from err
         if u not in self.fine or not self.fine.has_edge(u, v, key=a):
+            try:
+                hash(t)
+            except TypeError:
+                raise RefinementTypeError(
+                    f"{t!r} is not hashable; states and actions must be"
+                ) from None
             raise RefinementError(f"{t!r} is not a transition of the fine world")
         return (self(u), a, self(v))
 
@@ -531,7 +560,7 @@ class Refinement:
         >>> projection((0,)).bind(G).reversibility(((0, 1), "a", (1, 1), "b"))
         Reversibility(source=(0,), action='a', target=(1,), reverse='b')
         """
-        s, a, t, b = r
+        s, a, t, b = as_reversibility(r)
         return Reversibility(self(s), a, self(t), b)
 
     def lifts(self, r: Any) -> list[Reversibility]:
@@ -548,7 +577,7 @@ class Refinement:
         >>> [tuple(x) for x in projection((0,)).bind(G).lifts(((0,), "a", (1,), "b"))]
         [((0, 1), 'a', (1, 1), 'b'), ((0, 2), 'a', (1, 1), 'b')]
         """
-        x, a, y, b = r
+        x, a, y, b = as_reversibility(r)
         found = [Reversibility(s, a, t, b) for s in self.fibre(x) for t in self.fibre(y)]
         return sorted(found, key=repr)
 

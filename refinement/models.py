@@ -17,7 +17,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from typing import Any
 
-from refinement.errors import RefinementError
+from refinement.errors import RefinementTypeError
 from refinement.maps import Refinement, as_state_map
 from reversibility import ModelBase, Reversibility
 
@@ -37,7 +37,7 @@ class RefinedModel(ModelBase):
 
     def __init__(self, model: ModelBase, state_map: Any) -> None:
         if not isinstance(model, ModelBase):
-            raise RefinementError(
+            raise RefinementTypeError(
                 f"refine_model needs a reversibility model (a ModelBase), got {model!r}"
             )
         self.model = model

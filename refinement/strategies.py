@@ -29,6 +29,7 @@ from hypothesis.errors import InvalidArgument
 
 import lts
 from lts.strategies import vector_worlds, worlds
+from refinement.errors import RefinementTypeError
 from refinement.maps import Refinement, projection, world_repr
 from reversibility import Reversibility, ReversibilityModel, Shift
 
@@ -88,10 +89,17 @@ class Expectation:
     __slots__ = ("table",)
 
     def __init__(self, table: Mapping[Any, Any]) -> None:
+        if not isinstance(table, Mapping):
+            raise RefinementTypeError(
+                f"table={table!r} is {type(table).__name__}, expected a mapping of states"
+            )
         self.table = dict(table)
 
     def __call__(self, x: Any) -> Any:
-        return self.table.get(x, x)
+        try:
+            return self.table.get(x, x)
+        except TypeError:
+            raise RefinementTypeError(f"state {x!r} is not hashable; states must be") from None
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, Expectation) and other.table == self.table
