@@ -81,7 +81,8 @@ def initial_states(G: nx.MultiDiGraph, initial: Any = None) -> frozenset[Any]:
     >>> initial_states(door()), sorted(initial_states(door(), ["open", "broken"]))
     (frozenset({'closed'}), ['broken', 'open'])
     """
-    value = lts.check_world(G).graph.get("initial") if initial is None else initial
+    lts.check_world(G)
+    value = G.graph.get("initial") if initial is None else initial
     if value is None:
         return frozenset(G.nodes)
     collection = isinstance(value, list | set | frozenset)

@@ -280,7 +280,8 @@ class NearestIndex:
         (int, float)
             ``(-1, inf)`` when no stored point lies within ``max_distance``.
         """
-        require_number(max_distance, "max_distance")
+        if type(max_distance) is not float:  # the learners pass a float: no check per query
+            require_number(max_distance, "max_distance")
         if self._n == 0:
             return -1, NO_DISTANCE
         v, integral = self._vector(x)
@@ -418,7 +419,12 @@ class ReversibilityLearner:
 
     def explain(self, s: Sequence[float], a: Hashable) -> Prediction:
         """The prediction for ``(s, a)`` with the memory it came from."""
-        index = self._index.get(require_hashable(a, "action"))
+        try:
+            index = self._index.get(a)
+        except TypeError:
+            raise lts.LtsTypeError(
+                f"action {a!r} is not hashable; states and actions must be"
+            ) from None
         i, d = (-1, NO_DISTANCE) if index is None else index.nearest(s, max_distance=self.delta)
         if i < 0:
             return Prediction(bool(self._rng.random() < 0.5), True, NO_DISTANCE, -1)

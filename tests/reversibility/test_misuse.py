@@ -442,6 +442,7 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
     ],
     "reversibility.checking.initial_states": [
         ("None world", lambda: reversibility.checking.initial_states(None), TYPE),
+        ("None world, initial given", lambda: reversibility.checking.initial_states(None, 0), TYPE),
         ("unhashable", lambda: reversibility.checking.initial_states(G, [[0]]), TYPE),
         ("unknown", lambda: reversibility.checking.initial_states(G, [9]), VALUE),
         (
