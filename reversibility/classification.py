@@ -110,6 +110,7 @@ def classify_reference(
         eps=eps,
         eps_prime=eps_prime,
         max_length=max_length,
+        threshold=threshold,
     )
     return {
         (s, a): is_reversible(

@@ -310,6 +310,11 @@ class Definition:
             On a value that is not accepted, with the message users get from
             every public function (an :class:`OptionTypeError` for a wrong type).
         """
+        if not isinstance(kind, Kind):
+            raise OptionTypeError(
+                f"kind={kind!r} must be a Kind (an entry of reversibility.kinds.KINDS; "
+                "reversibility.kinds.define builds a definition from the option values)"
+            )
         check_option("pair", pair, kind.pairs)
         check_option("hold", hold, kind.holds)
         e = check_tolerance("eps", eps)

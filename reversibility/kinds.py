@@ -67,7 +67,8 @@ def kind_of(reverses: Any) -> Kind:
     Traceback (most recent call last):
     ...
     reversibility.errors.OptionError: reverses='paths' is not accepted; expected one of \
-'actions', 'sequences', 'strategies' or a reversibility model (a reversibility.ModelBase)
+'actions', 'sequences', 'strategies', 'probability' or a reversibility model (a \
+reversibility.ModelBase)
     """
     if isinstance(reverses, ModelBase):
         return KINDS["actions"]

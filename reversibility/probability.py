@@ -41,6 +41,7 @@ from scipy.sparse.csgraph import breadth_first_order, connected_components
 from scipy.sparse.linalg import splu, spsolve
 
 import lts
+from lts._validate import require_hashable
 from lts.compiled import CompiledLTS
 from reversibility.errors import (
     ConvergenceError,
@@ -1373,6 +1374,8 @@ def pair_return_probability(
     >>> pair_return_probability(G, 0, "go"), pair_return_probability(G, 0, "jump")
     (1.0, 0.5)
     """
+    require_hashable(s, "state")
+    require_hashable(a, "action")
     if isinstance(G, CompiledLTS):
         C = G
     else:

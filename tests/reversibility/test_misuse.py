@@ -168,7 +168,6 @@ NO_BAD_VALUES = {
 # that fails once they are fixed (and then moves into CASES).
 KNOWN_GAPS: dict[str, str] = {
     "reversibility.bulk.classify_compiled": "test_gap_classify_compiled_takes_a_graph",
-    "reversibility.definition.Definition.build": "test_gap_definition_build_takes_a_name",
 }
 
 # name -> list of (description, call, kind)
@@ -492,6 +491,26 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
         ("a string", lambda: reversibility.definition.check_budget("x"), TYPE),
         ("zero", lambda: reversibility.definition.check_budget(0), VALUE),
     ],
+    "reversibility.definition.Definition.build": [
+        ("a name for the kind", lambda: rv.Definition.build("actions"), TYPE),
+    ],
+    "reversibility.definition.check_threshold": [
+        (
+            "a string",
+            lambda: reversibility.definition.check_threshold("1", required=True, kind="k"),
+            TYPE,
+        ),
+        (
+            "above 1",
+            lambda: reversibility.definition.check_threshold(2.0, required=True, kind="k"),
+            VALUE,
+        ),
+        (
+            "misplaced",
+            lambda: reversibility.definition.check_threshold(0.5, required=False, kind="k"),
+            VALUE,
+        ),
+    ],
     "reversibility.definition.check_length": [
         ("a string", lambda: reversibility.definition.check_length("m", "x", required=False), TYPE),
         ("negative", lambda: reversibility.definition.check_length("m", -1, required=False), VALUE),
@@ -615,6 +634,28 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
         ("None world", lambda: rv.reversibility_probability(None), TYPE),
         ("within a string", lambda: rv.reversibility_probability(P, within="x"), TYPE),
         ("precision 0", lambda: rv.reversibility_probability(P, precision=0), VALUE),
+    ],
+    "reversibility.probability.pair_return_probability": [
+        (
+            "None world",
+            lambda: reversibility.probability.pair_return_probability(None, 0, "a"),
+            TYPE,
+        ),
+        (
+            "unhashable state",
+            lambda: reversibility.probability.pair_return_probability(P, [0], "a"),
+            TYPE,
+        ),
+        (
+            "unknown state",
+            lambda: reversibility.probability.pair_return_probability(P, 9, "a"),
+            VALUE,
+        ),
+        (
+            "precision 0",
+            lambda: reversibility.probability.pair_return_probability(P, 0, "a", precision=0),
+            VALUE,
+        ),
     ],
     "reversibility.probability.probability_regions": [
         ("None world", lambda: reversibility.probability.probability_regions(None, {0}), TYPE),
@@ -836,12 +877,6 @@ def test_misuse_raises_the_projects_error(
 def test_gap_classify_compiled_takes_a_graph() -> None:
     with pytest.raises(lts.LtsTypeError):
         reversibility.bulk.classify_compiled(G)  # type: ignore[arg-type]
-
-
-@pytest.mark.xfail(strict=True, reason="Definition.build takes a Kind and does not check it")
-def test_gap_definition_build_takes_a_name() -> None:
-    with pytest.raises(rv.OptionError):
-        rv.Definition.build("actions")  # type: ignore[arg-type]
 
 
 def test_the_valid_calls_still_work() -> None:

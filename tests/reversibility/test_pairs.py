@@ -227,7 +227,7 @@ class TestOptions:
         assert seen == [("classify", "novel", "strong"), ("answer", "novel", "closed", "open")]
         with pytest.raises(rv.OptionError, match="novel returns take none"):
             rv.classify(door(), reverses="novel", max_length=2)
-        with pytest.raises(rv.OptionError, match="'strategies', 'novel' or a reversibility model"):
+        with pytest.raises(rv.OptionError, match="'probability', 'novel' or a reversibility model"):
             rv.classify(door(), reverses="x")
         with pytest.raises(rv.OptionError, match="no finite set of candidates"):
             candidate_reverses(door(), "closed", "open", "open", reverses="novel")
