@@ -15,8 +15,12 @@ Exit codes (:func:`main`):
   :class:`~lts.errors.ReversibilityError`, an unreadable or unwritable path, a
   broken serial line, an input too large for memory);
 * ``2`` — bad arguments (argparse's usage message);
+* ``3`` — ``check --fail-on-irreversible`` found an irreversible pair
+  (:data:`reversibility.checking.EXIT_IRREVERSIBLE`);
 * ``130`` — interrupted (``Ctrl-C``): one line; the runs finished so far are
   kept, and the same command run again resumes.
+
+The list is in ``reversibility --help``'s epilog and on the installation page.
 """
 
 from __future__ import annotations
@@ -92,11 +96,14 @@ def build_parser(*, with_robot: bool = True) -> argparse.ArgumentParser:
     ['door']
     """
     from reversibility import cli as formal
+    from reversibility.checking import EXIT_IRREVERSIBLE
 
     parser = argparse.ArgumentParser(
         prog="reversibility",
         description="Which actions can be undone, and how: reversibility models.",
-        epilog="Exit codes: 0 success, 1 error, 2 bad arguments, 130 interrupted.",
+        epilog=f"Exit codes: {EXIT_OK} success, {EXIT_ERROR} error, {EXIT_USAGE} bad arguments, "
+        f"{EXIT_IRREVERSIBLE} check --fail-on-irreversible found an irreversible pair, "
+        f"{EXIT_INTERRUPTED} interrupted.",
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")

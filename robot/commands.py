@@ -306,7 +306,11 @@ def register(sub: Any) -> None:
         help="a serial port or pyserial URL (khepera-sim:// for the emulator) instead of "
         "the simulator (default: the simulator)",
     )
-    run.add_argument("--out", default="runs", help="folder for the log (default: %(default)s)")
+    run.add_argument(
+        "--out",
+        default="runs",
+        help="folder for the log (default: %(default)s, a folder of the current directory)",
+    )
     run.add_argument(
         "--no-progress", action="store_true", help="no progress bar (default: a bar on a terminal)"
     )

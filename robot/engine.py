@@ -45,8 +45,9 @@ LOCAL_CLUSTER = "local-cluster"
 SYNCHRONOUS = "synchronous"
 #: How often a worker's watchdog looks for its parent, in seconds.
 WATCHDOG_PERIOD_S = 0.5
-#: The command that installs Dask's distributed scheduler.
-INSTALL_HINT = "pip install 'reversibility-models[cluster]'"
+#: The command that installs Dask's distributed scheduler, from a clone of the
+#: project (the package is not published on an index).
+INSTALL_HINT = "python -m pip install -e '.[cluster]'"
 
 T = TypeVar("T")
 #: A run: what identifies it for the caller, and the arguments of the run function.
@@ -226,7 +227,7 @@ def import_distributed(*, error: type[RobotError] = EngineError) -> Any:
     except ImportError as err:
         raise error(
             "running on a Dask cluster (--scheduler) needs dask.distributed, "
-            f"which is not installed; install it with: {INSTALL_HINT}"
+            f"which is not installed; install it from a clone of the project with: {INSTALL_HINT}"
         ) from err
     return distributed
 

@@ -8,8 +8,9 @@ returns scalar metrics.
 
 The engine is not home-made: runs go to a
 :class:`concurrent.futures.ProcessPoolExecutor` on this machine by default, or
-to a Dask cluster (:mod:`dask.distributed`, the optional extra
-``reversibility-models[cluster]``) when a scheduler is given. Results are
+to a Dask cluster (:mod:`dask.distributed`, the optional extra ``cluster``:
+``python -m pip install -e '.[cluster]'`` from a clone) when a scheduler is
+given. Results are
 appended to ``results.csv`` as they arrive, one row per run, keyed by a stable
 hash of the run's parameters and seed, so that an interrupted sweep resumes
 and runs only what is missing. A failed run is recorded with its error and
@@ -22,7 +23,7 @@ A sweep is described by a TOML file::
     [sweep]
     seeds = 5                        # seeds 0..4, or a list such as [0, 1, 7]
     metrics = ["accuracy_last", "balanced_accuracy_last"]
-    out = "sweep-delta-eps"          # relative to this file's folder
+    out = "sweep-delta-eps"          # the command line: under the current folder
     # run = "robot.experiment:run_config"   # the default
 
     [base]                           # fixed parameters of every run

@@ -10,9 +10,11 @@ import argparse
 import math
 import sys
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from robot.engine import INSTALL_HINT, LOCAL_CLUSTER, SYNCHRONOUS
+from robot.sweep.config import load_config
 from robot.sweep.results import cell
 from robot.sweep.run import run_sweep
 
@@ -24,8 +26,14 @@ def _format(x: float) -> str:
 
 
 def _cli(args: argparse.Namespace) -> int:
+    # A relative [sweep] out is a folder of the current directory, never of the
+    # config's folder (which may be the source tree's docs/examples).
+    here = Path.cwd()
+    config = load_config(args.config, root=here)
+    if args.out is None and config.out is None:
+        args.out = str(here / f"sweep-{Path(args.config).stem}")
     result = run_sweep(
-        args.config,
+        config,
         out=args.out,
         scheduler=args.scheduler,
         workers=args.workers,
@@ -80,14 +88,18 @@ def register(sub: Any) -> None:
     )
     parser.add_argument("config", metavar="CONFIG", help="the sweep, a TOML file")
     parser.add_argument(
-        "--out", default=None, help="output folder (default: the config's [sweep] out)"
+        "--out",
+        default=None,
+        help="output folder (default: the config's [sweep] out, taken from the current "
+        "directory, or sweep-CONFIG there when it names none; never the config's own folder)",
     )
     parser.add_argument(
         "--scheduler",
         default=None,
         metavar="ADDRESS",
         help="run on a Dask cluster: a scheduler address such as tcp://host:8786, or "
-        f"'{LOCAL_CLUSTER}' to start one on this machine (needs {INSTALL_HINT}); "
+        f"'{LOCAL_CLUSTER}' to start one on this machine (needs the cluster extra: "
+        f"{INSTALL_HINT}, in a clone); "
         f"'{SYNCHRONOUS}' runs in this process; default: local processes",
     )
     parser.add_argument(

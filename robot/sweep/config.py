@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from lts._validate import require_path
 from robot.errors import SweepError
 
 __all__ = ["DEFAULT_RUN", "SweepConfig", "load_config"]
@@ -250,16 +251,24 @@ class SweepConfig:
         )
 
 
-def load_config(source: str | os.PathLike[str] | Mapping[str, Any]) -> SweepConfig:
+def load_config(
+    source: str | os.PathLike[str] | Mapping[str, Any],
+    *,
+    root: str | os.PathLike[str] | None = None,
+) -> SweepConfig:
     """Read a sweep from a TOML file (or from its already parsed tables).
 
-    A relative ``out`` in the file is taken from the file's folder, so the
-    sweep writes to the same place wherever it is started from.
+    A relative ``out`` in the file is taken from ``root``, by default the
+    file's folder, so that the sweep writes to the same place wherever it is
+    started from; ``reversibility sweep`` passes the current directory.
 
     Parameters
     ----------
     source : path or mapping
         A TOML file, or a mapping with its tables.
+    root : path, optional
+        The folder a relative ``out`` is taken from (default: the file's
+        folder; for a mapping, ``out`` is left as written).
 
     Returns
     -------
@@ -279,9 +288,11 @@ def load_config(source: str | os.PathLike[str] | Mapping[str, Any]) -> SweepConf
     ...     load_config(path).size
     4
     """
+    if root is not None:
+        root = Path(require_path(root, "root"))
     if isinstance(source, Mapping):
-        return SweepConfig.from_mapping(source)
-    path = Path(source)
+        return SweepConfig.from_mapping(source, root=root)
+    path = Path(require_path(source, "sweep config"))
     try:
         with path.open("rb") as f:
             data = tomllib.load(f)
@@ -289,4 +300,4 @@ def load_config(source: str | os.PathLike[str] | Mapping[str, Any]) -> SweepConf
         raise SweepError(f"cannot read sweep config {str(path)!r}: {err.strerror or err}") from err
     except tomllib.TOMLDecodeError as err:
         raise SweepError(f"sweep config {str(path)!r} is not valid TOML: {err}") from err
-    return SweepConfig.from_mapping(data, root=path.resolve().parent)
+    return SweepConfig.from_mapping(data, root=path.resolve().parent if root is None else root)

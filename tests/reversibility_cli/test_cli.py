@@ -89,6 +89,18 @@ class TestCommandLine:
         assert "130" in (reversibility_cli.__doc__ or "") and EXIT_INTERRUPTED == 130
         assert "130 interrupted" in (build_parser().epilog or "")
 
+    def test_every_exit_code_is_in_the_epilog_and_on_the_installation_page(self) -> None:
+        from reversibility.checking import EXIT_IRREVERSIBLE
+
+        page = (Path(__file__).parents[2] / "docs" / "installation.md").read_text()
+        epilog = build_parser().epilog or ""
+        codes = (EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_IRREVERSIBLE, EXIT_INTERRUPTED)
+        assert codes == (0, 1, 2, 3, 130)
+        for code in codes:
+            assert f"| {code} |" in page, code
+            assert f"{code} " in epilog, code
+        assert "3 check --fail-on-irreversible" in epilog
+
     @pytest.mark.parametrize(
         ("raised", "code", "said"),
         [
@@ -152,8 +164,14 @@ class TestCommandLine:
         ],
     )
     def test_bad_paths_and_addresses_are_errors_not_tracebacks(
-        self, tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str], said: str
+        self,
+        tmp_path: Path,
+        monkeypatch: pytest.MonkeyPatch,
+        capsys: pytest.CaptureFixture[str],
+        argv: list[str],
+        said: str,
     ) -> None:
+        monkeypatch.chdir(tmp_path)  # the sweep's relative out is a folder of the current one
         toml = tmp_path / "s.toml"
         toml.write_text('[sweep]\nseeds = 1\nmetrics = ["m"]\nout = "o"\nrun = "math:hypot"\n')
         (tmp_path / "file").write_text("a file, not a folder\n")

@@ -324,13 +324,14 @@ class TestWithoutDask:
         self, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
     ) -> None:
         monkeypatch.setitem(sys.modules, "distributed", None)  # import fails
-        with pytest.raises(SweepError, match=r"pip install 'reversibility-models\[cluster\]'"):
+        with pytest.raises(SweepError, match=r"python -m pip install -e '\.\[cluster\]'"):
             run_sweep(small_config(), out=tmp_path, run="math:hypot", scheduler="local-cluster")
         assert not (tmp_path / "results.csv").exists()
         config = tmp_path / "s.toml"
         config.write_text('[sweep]\nseeds = 1\nmetrics = ["m"]\nout = "o"\n')
+        monkeypatch.chdir(tmp_path)  # a relative out is a folder of the current directory
         assert main(["sweep", str(config), "--scheduler", "tcp://127.0.0.1:1"]) == 1
-        assert "pip install 'reversibility-models[cluster]'" in capsys.readouterr().err
+        assert "python -m pip install -e '.[cluster]'" in capsys.readouterr().err
 
 
 # --------------------------------------------------------------------------- resuming
@@ -571,3 +572,23 @@ class TestSummaryAndPlot:
         assert "4 runs; 0 recorded before, 4 ran now, 1 failed" in out
         assert "delta=1: score = " in out
         assert "1 runs failed" in err and "--retry-failed" in err
+
+    @pytest.mark.parametrize("out", ['out = "o"\n', ""])
+    def test_cli_writes_under_the_current_folder_not_the_configs(
+        self,
+        tmp_path: Path,
+        monkeypatch: pytest.MonkeyPatch,
+        capsys: pytest.CaptureFixture[str],
+        out: str,
+    ) -> None:
+        source, here = tmp_path / "source", tmp_path / "here"
+        source.mkdir()
+        here.mkdir()
+        config = source / "s.toml"
+        config.write_text(f'[sweep]\nseeds = 1\nmetrics = ["m"]\n{out}run = "math:hypot"\n')
+        monkeypatch.chdir(here)
+        assert main(["sweep", str(config), "--scheduler", "synchronous", "--no-plot"]) == 1
+        capsys.readouterr()
+        folder = here / ("o" if out else "sweep-s")
+        assert (folder / "results.csv").exists()
+        assert list(source.iterdir()) == [config]
