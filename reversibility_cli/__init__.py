@@ -95,8 +95,12 @@ def build_parser(*, with_robot: bool = True) -> argparse.ArgumentParser:
     >>> parser.parse_args(["check", "--example", "door"]).example
     ['door']
     """
+    from lts.errors import LtsTypeError
     from reversibility import cli as formal
     from reversibility.checking import EXIT_IRREVERSIBLE
+
+    if not isinstance(with_robot, bool):
+        raise LtsTypeError(f"with_robot must be a bool, got {with_robot!r}")
 
     parser = argparse.ArgumentParser(
         prog="reversibility",
@@ -151,8 +155,14 @@ def main(argv: Sequence[str] | None = None) -> int:
       irreversible: state 'closed', action 'break'
     0
     """
-    from lts.errors import ReversibilityError
+    from lts.errors import LtsTypeError, ReversibilityError
 
+    if argv is not None and (
+        isinstance(argv, str | bytes)
+        or not isinstance(argv, Sequence)
+        or not all(isinstance(a, str) for a in argv)
+    ):
+        raise LtsTypeError(f"argv must be a sequence of str (or None), got {argv!r}")
     argv = list(sys.argv[1:] if argv is None else argv)
     # A formal subcommand never loads the robot package (SPEC §3).
     parser = build_parser(with_robot=not (argv and argv[0] in FORMAL_COMMANDS))

@@ -23,10 +23,14 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
-from robot.errors import ArenaError
+import numpy as np
+
+from lts._validate import require_finite, require_number
+from robot.errors import ArenaError, ArenaTypeError
 from robot.khepera2 import BODY_RADIUS_MM
 
 __all__ = [
@@ -57,6 +61,8 @@ BOX_GAP_MM = 40.0
 #: Arena I: a rectangle, its sides in mm. The paper gives no size; this one
 #: makes collisions neither rare nor constant under the paper's random motion
 #: (the experiment calibrates further, so it is a parameter of :func:`rectangle`).
+#: ``robot.experiment.experiment_arena("I")`` is the calibrated 200 x 150 mm one,
+#: which ``reversibility run`` and ``khepera-sim://?arena=I`` use.
 ARENA_I_SIZE_MM = (300.0, 200.0)
 #: Arena II: an equilateral triangle's side in mm, "only slightly larger than
 #: the robot": the robot's centre has about 23 mm to spare towards each edge.
@@ -64,12 +70,28 @@ ARENA_II_SIDE_MM = 200.0
 
 
 def _as_point(p: Sequence[float], what: str) -> Point:
+    if isinstance(p, str | bytes) or not isinstance(p, Sequence | np.ndarray):
+        raise ArenaTypeError(f"{what} must be a point (x, y), got {type(p).__name__} {p!r}")
     if len(p) != 2:
         raise ArenaError(f"{what} must be a point (x, y), got {p!r}")
-    x, y = float(p[0]), float(p[1])
+    x, y = require_number(p[0], f"{what}'s x"), require_number(p[1], f"{what}'s y")
     if not (math.isfinite(x) and math.isfinite(y)):
         raise ArenaError(f"{what} must have finite coordinates, got {p!r}")
     return (x, y)
+
+
+def _points(points: Any, what: str) -> tuple[Point, ...]:
+    if isinstance(points, str | bytes) or not isinstance(points, Iterable):
+        raise ArenaTypeError(f"{what} must be a sequence of points, got {type(points).__name__}")
+    return tuple(_as_point(p, f"{what} point") for p in points)
+
+
+def _size(value: Any, what: str) -> float:
+    """A finite length > 0 (mm, g), or an :class:`ArenaError` (a wrong type: also a TypeError)."""
+    x = require_number(value, what)
+    if not (math.isfinite(x) and x > 0):
+        raise ArenaError(f"{what} must be a finite number > 0, got {value!r}")
+    return x
 
 
 def _signed_area(poly: Sequence[Point]) -> float:
@@ -128,7 +150,7 @@ class Movable:
     friction: float = BOX_FLOOR_FRICTION
 
     def __post_init__(self) -> None:
-        verts = tuple(_as_point(v, "a movable's vertex") for v in self.vertices)
+        verts = _points(self.vertices, "a movable's vertex")
         if len(verts) < 3:
             raise ArenaError(f"a movable needs at least 3 vertices, got {len(verts)}")
         if abs(_signed_area(verts)) <= 0:
@@ -158,7 +180,8 @@ class Movable:
         >>> Movable.box(position=(0, 0)).mass
         30.0
         """
-        h = width if height is None else height
+        width = _size(width, "the box's width")
+        h = width if height is None else _size(height, "the box's height")
         w2, h2 = width / 2, h / 2
         return cls(
             ((-w2, -h2), (w2, -h2), (w2, h2), (-w2, h2)),
@@ -220,9 +243,7 @@ class Arena:
     movables: tuple[Movable, ...] = field(default=())
 
     def __post_init__(self) -> None:
-        boundary = tuple(
-            _as_point(p, f"arena {self.name!r}: a boundary point") for p in self.boundary
-        )
+        boundary = _points(self.boundary, f"arena {self.name!r}: a boundary")
         if len(boundary) < 3 or abs(_signed_area(boundary)) <= 0:
             raise ArenaError(
                 f"arena {self.name!r}: the boundary must be a polygon of at least 3 points "
@@ -277,6 +298,7 @@ class Arena:
         True
         """
         p = _as_point(point, "a point")
+        margin = require_finite(margin, "margin")
         if not _inside(p, self.boundary):
             return False
         return all(_segment_distance(p, a, b) >= margin for a, b in self.segments())
@@ -326,7 +348,7 @@ def rectangle(
     >>> rectangle().start
     (150.0, 100.0, 0.0)
     """
-    w, h = float(width), float(height)
+    w, h = _size(width, "the rectangle's width"), _size(height, "the rectangle's height")
     corners = ((0.0, 0.0), (w, 0.0), (w, h), (0.0, h))
     return Arena(
         name, corners, start if start is not None else (w / 2, h / 2, 0.0), movables=movables
@@ -346,7 +368,7 @@ def triangle(
     >>> [tuple(round(c, 1) for c in p) for p in triangle(200).boundary]
     [(115.5, 0.0), (-57.7, 100.0), (-57.7, -100.0)]
     """
-    r = float(side) / math.sqrt(3.0)  # circumradius
+    r = _size(side, "the triangle's side") / math.sqrt(3.0)  # circumradius
     corners = tuple(
         (r * math.cos(2 * math.pi * k / 3), r * math.sin(2 * math.pi * k / 3)) for k in range(3)
     )
@@ -372,7 +394,7 @@ def box_arena(
     >>> a.movables[0].position
     (255.0, 150.0)
     """
-    w, h = float(width), float(height)
+    w, h = _size(width, "the box arena's width"), _size(height, "the box arena's height")
     start = start if start is not None else (w / 2 - 40.0, h / 2, 0.0)
     if box is None:
         x = start[0] + BODY_RADIUS_MM + BOX_GAP_MM + BOX_SIDE_MM / 2
@@ -403,8 +425,13 @@ def get_arena(arena: str | Arena) -> Arena:
     """
     if isinstance(arena, Arena):
         return arena
+    known = ", ".join(repr(k) for k in ARENAS)
+    if not isinstance(arena, str):
+        raise ArenaTypeError(
+            f"unknown arena {arena!r}; known arenas: {known} (a name is a str, "
+            f"got {type(arena).__name__})"
+        )
     try:
         return ARENAS[arena]
-    except (KeyError, TypeError):
-        known = ", ".join(repr(k) for k in ARENAS)
+    except KeyError:
         raise ArenaError(f"unknown arena {arena!r}; known arenas: {known}") from None

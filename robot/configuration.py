@@ -14,6 +14,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from lts.errors import LtsTypeError
 from reversibility.errors import OptionError, check_option
 from robot.evaluation import accuracy_at, score_rows
 from robot.experiment import (
@@ -59,6 +60,8 @@ CONFIG_DEFAULTS: dict[str, Any] = {
 
 
 def _resolve(config: Mapping[str, Any]) -> dict[str, Any]:
+    if not isinstance(config, Mapping):
+        raise LtsTypeError(f"config must be a mapping, got {type(config).__name__}")
     unknown = sorted(set(config) - set(CONFIG_DEFAULTS))
     if unknown:
         raise ExperimentError(
@@ -205,6 +208,8 @@ def scalar_metrics(result: ExperimentResult) -> dict[str, Any]:
     >>> m["steps"], m["stalls_per_100"] == 100 * m["stalls"] / 120
     (120, True)
     """
+    if not isinstance(result, ExperimentResult):
+        raise LtsTypeError(f"result must be an ExperimentResult, got {type(result).__name__}")
     out: dict[str, Any] = {
         "steps": len(result.run.rows),
         "stalls": result.run.stalls,

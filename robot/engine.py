@@ -35,6 +35,8 @@ import time
 from collections.abc import Callable, Sequence
 from typing import Any, TypeVar
 
+from lts._validate import require_count
+from lts.errors import LtsTypeError
 from robot.errors import EngineError, RobotError
 
 __all__ = ["LOCAL_CLUSTER", "SYNCHRONOUS", "Progress", "execute", "import_distributed"]
@@ -140,6 +142,19 @@ def execute(
     >>> seen
     [('a', 8), ('b', 9)]
     """
+    for name, value in (("function", function), ("on_result", on_result)):
+        if not callable(value):
+            raise LtsTypeError(f"{name} must be callable, got {type(value).__name__}")
+    if on_failure is not None and not callable(on_failure):
+        raise LtsTypeError(f"on_failure must be callable or None, got {type(on_failure).__name__}")
+    if isinstance(calls, str | bytes) or not isinstance(calls, Sequence):
+        raise LtsTypeError(f"calls must be a sequence of (item, args), got {type(calls).__name__}")
+    if workers is not None:
+        require_count(workers, "workers", minimum=1)
+    if not (scheduler is None or isinstance(scheduler, str) or hasattr(scheduler, "submit")):
+        raise LtsTypeError(
+            f"scheduler must be None, an address or a Dask client, got {type(scheduler).__name__}"
+        )
     if not calls:
         return
     if scheduler == SYNCHRONOUS:
@@ -222,6 +237,8 @@ def import_distributed(*, error: type[RobotError] = EngineError) -> Any:
     >>> import_distributed().__name__
     'distributed'
     """
+    if not (isinstance(error, type) and issubclass(error, RobotError)):
+        raise LtsTypeError(f"error must be a RobotError class, got {error!r}")
     try:
         import distributed
     except ImportError as err:
@@ -315,6 +332,9 @@ class Progress:
     """
 
     def __init__(self, total: int, *, desc: str, enabled: bool = True, stream: Any = None) -> None:
+        total = require_count(total, "total")
+        if not isinstance(desc, str):
+            raise LtsTypeError(f"desc must be a str, got {type(desc).__name__}")
         self.total, self.desc, self.count = total, desc, 0
         self.stream = sys.stderr if stream is None else stream
         self.enabled = enabled and total > 0
@@ -328,6 +348,8 @@ class Progress:
 
     def done(self, what: str = "") -> None:
         """One more run finished (``what`` names it on the line)."""
+        if not isinstance(what, str):
+            raise LtsTypeError(f"what must be a str, got {type(what).__name__}")
         self.count += 1
         if not self.enabled:
             return

@@ -13,6 +13,7 @@ from lts.errors import ReversibilityError
 
 __all__ = [
     "ArenaError",
+    "ArenaTypeError",
     "CommandRejected",
     "EngineError",
     "LinkError",
@@ -23,6 +24,7 @@ __all__ = [
     "SimulationError",
     "SimulationTypeError",
     "SweepError",
+    "SweepTypeError",
 ]
 
 
@@ -189,5 +191,25 @@ class SimulationTypeError(SimulationError, TypeError):
     Examples
     --------
     >>> issubclass(SimulationTypeError, TypeError), issubclass(SimulationTypeError, SimulationError)
+    (True, True)
+    """
+
+
+class ArenaTypeError(ArenaError, TypeError):
+    """An arena argument of the wrong type: a number for a name, a string for a size.
+
+    Examples
+    --------
+    >>> issubclass(ArenaTypeError, TypeError), issubclass(ArenaTypeError, ArenaError)
+    (True, True)
+    """
+
+
+class SweepTypeError(SweepError, TypeError):
+    """A sweep argument of the wrong type: ``None`` for a config, a number for a path.
+
+    Examples
+    --------
+    >>> issubclass(SweepTypeError, TypeError), issubclass(SweepTypeError, SweepError)
     (True, True)
     """

@@ -18,10 +18,13 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
+from lts._validate import require_count
+from lts.errors import LtsError, LtsTypeError
 from reversibility.errors import check_option
 from robot.logs import LogRow
 
@@ -43,6 +46,20 @@ WINDOW = 100
 LEARNERS = {"reversibility": "pred_rev", "q": "pred_q"}
 #: Phases of the learning run (the censoring phases are scored separately).
 LEARNING_PHASES = ("forward", "reverse", "random")
+
+
+def _column(values: Any, what: str, dtype: type) -> npt.NDArray[Any]:
+    if isinstance(values, str | bytes) or not isinstance(values, Iterable):
+        raise LtsTypeError(f"{what} must be a sequence, got {type(values).__name__}")
+    arr = np.asarray(list(values))
+    if arr.ndim != 1 and arr.size:
+        raise LtsError(f"{what} must be 1-D, got shape {arr.shape}")
+    return arr.astype(dtype) if arr.size else np.empty(0, dtype=dtype)
+
+
+def _same_length(*columns: npt.NDArray[Any]) -> None:
+    if len({len(c) for c in columns}) > 1:
+        raise LtsError(f"the columns differ in length: {[len(c) for c in columns]}")
 
 
 @dataclass(frozen=True)
@@ -78,8 +95,8 @@ def balanced_accuracy(predicted: npt.ArrayLike, actual: npt.ArrayLike) -> float:
     >>> balanced_accuracy([False, False], [False, False])  # one class: its recall
     1.0
     """
-    p = np.asarray(predicted, dtype=bool)
-    y = np.asarray(actual, dtype=bool)
+    p, y = _column(predicted, "predicted", bool), _column(actual, "actual", bool)
+    _same_length(p, y)
     recalls = [float(np.mean(p[y == c] == c)) for c in (True, False) if np.any(y == c)]
     return float(np.mean(recalls)) if recalls else math.nan
 
@@ -112,9 +129,11 @@ def windowed_scores(
     >>> [(w.end, w.accuracy, w.balanced_accuracy) for w in s]
     [(2, 1.0, 1.0), (4, 0.5, 0.5)]
     """
-    st = np.asarray(steps, dtype=int)
-    p = np.asarray(predicted, dtype=bool)
-    y = np.asarray(actual, dtype=bool)
+    st = _column(steps, "steps", int)
+    p, y = _column(predicted, "predicted", bool), _column(actual, "actual", bool)
+    _same_length(st, p, y)
+    n_steps = require_count(n_steps, "n_steps")
+    window = require_count(window, "window", minimum=1)
     out = []
     which = st // window
     for w in range(n_steps // window):
@@ -146,6 +165,12 @@ def score_rows(
     [0.5]
     """
     check_option("learner", learner, LEARNERS)
+    if isinstance(rows, str | bytes) or not isinstance(rows, Iterable):
+        raise LtsTypeError(f"rows must be a sequence of LogRow, got {type(rows).__name__}")
+    rows = list(rows)
+    if not all(isinstance(r, LogRow) for r in rows):
+        raise LtsTypeError("rows must be LogRow records")
+    require_count(window, "window", minimum=1)
     column = LEARNERS[learner]
     phases = ("forward",) if forward_only else LEARNING_PHASES
     learning = [r for r in rows if r.phase in LEARNING_PHASES]
@@ -173,6 +198,12 @@ def accuracy_at(
     >>> accuracy_at(s, 200), accuracy_at(s, "last", balanced=True), accuracy_at(s, 300)
     (0.9, 0.8, None)
     """
+    if isinstance(scores, str | bytes) or not isinstance(scores, Iterable):
+        raise LtsTypeError(f"scores must be a sequence of WindowScore, got {type(scores).__name__}")
+    if step != "last":
+        if isinstance(step, str):
+            raise LtsError(f"step must be a number of actions or 'last', got {step!r}")
+        require_count(step, "step")
     found = list(scores)
     chosen = found[-1:] if step == "last" else [w for w in found if w.end == int(step)]
     if not chosen:
@@ -191,4 +222,5 @@ def per_100(count: int, actions: int) -> float:
     >>> per_100(3, 60), per_100(0, 0)
     (5.0, nan)
     """
+    count, actions = require_count(count, "count"), require_count(actions, "actions")
     return 100.0 * count / actions if actions else math.nan

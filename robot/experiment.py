@@ -39,6 +39,8 @@ from typing import Any
 
 import numpy as np
 
+from lts._validate import require_finite, require_seed
+from lts.errors import LtsTypeError
 from lts.metrics import manhattan
 from reversibility.empirical import ReversibilityLearner
 from reversibility.holding import Reversibility
@@ -90,6 +92,26 @@ class ExperimentError(RobotError, ValueError):
     """
 
 
+def _check_robot(robot: Any) -> None:
+    if not isinstance(robot, Robot):
+        raise LtsTypeError(f"robot must be a Robot (KheperaSim, KheperaSerial), got {robot!r}")
+
+
+def _actions(actions: Any) -> tuple[Action, ...]:
+    """The actions as a tuple of wheel commands ``(m1, m2)``, at least one."""
+    if isinstance(actions, str | bytes) or not isinstance(actions, Sequence):
+        raise LtsTypeError(f"actions must be a sequence of (m1, m2), got {type(actions).__name__}")
+    acts = tuple(actions)
+    for a in acts:
+        if not isinstance(a, tuple) or len(a) != 2:
+            raise ExperimentError(f"an action is a pair (m1, m2) of wheel pulses, got {a!r}")
+        if not all(isinstance(m, int) and not isinstance(m, bool) for m in a):
+            raise LtsTypeError(f"an action's wheel pulses are integers, got {a!r}")
+    if not acts:
+        raise ExperimentError("actions: name at least one wheel command")
+    return acts
+
+
 def paper_model(
     actions: Sequence[Action] = ACTIONS_2D, *, symmetric: bool = False
 ) -> ReversibilityModel:
@@ -112,6 +134,7 @@ def paper_model(
     >>> len(paper_model(ACTIONS_2D, symmetric=True).rules)
     6
     """
+    actions = _actions(actions)
     pairs = [(a, b) for a, b in PAPER_RULES if a in actions and b in actions]
     if symmetric:
         pairs += [
@@ -140,6 +163,8 @@ def refined_model(model: ReversibilityModel) -> ModelBase:
     >>> ((0, 0, *(5,) * 8), (100, 100), (300, 300, *(5,) * 8), (-100, -100)) in Rp
     False
     """
+    if not isinstance(model, ModelBase):
+        raise LtsTypeError(f"model must be a reversibility model, got {type(model).__name__}")
     import refinement
 
     projection = getattr(refinement, "projection", None)
@@ -177,6 +202,8 @@ def experiment_arena(name: str) -> Any:
     """
     from robot import arenas
 
+    if not isinstance(name, str):
+        raise LtsTypeError(f"arena {name!r} is {type(name).__name__}, expected a name")
     if name in EXPERIMENT_ARENAS:
         shape, size = EXPERIMENT_ARENAS[name]
         build = arenas.rectangle if shape == "rectangle" else arenas.triangle
@@ -321,7 +348,11 @@ def motion_routine(
     (['forward', 'reverse', 'random', 'forward'], 3)
     """
     steps = check_steps(steps)
-    acts = tuple(actions)
+    _check_robot(robot)
+    acts = _actions(actions)
+    require_finite(delta, "delta")
+    require_finite(eps, "eps")
+    seed = require_seed(seed)
     R = paper_model(acts) if model is None else model
     tests = _tests_of(R, acts)
     Rp = refined_model(R) if check_model else None
@@ -433,6 +464,8 @@ def cautious(
     >>> predict((0, 0, 104), (100, 100)), predict((0, 0, 500), (100, 100))
     (False, None)
     """
+    if not callable(explain):
+        raise LtsTypeError(f"explain must be callable, got {type(explain).__name__}")
 
     def predict(s: Sequence[int], a: Action) -> bool | None:
         p = explain(s, a)
@@ -499,8 +532,11 @@ def censored_walk(
     (True, 0)
     """
     steps = check_steps(steps)
-    acts = tuple(actions)
-    rng = np.random.default_rng(seed)
+    _check_robot(robot)
+    acts = _actions(actions)
+    if predictor is not None and not callable(predictor):
+        raise LtsTypeError(f"predictor must be callable or None, got {type(predictor).__name__}")
+    rng = np.random.default_rng(require_seed(seed))
     out = WalkResult()
     phase = "uncensored" if predictor is None else "censored"
     for k in range(steps):

@@ -10,7 +10,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Literal
 
-from robot.errors import SimulationError
+from robot.errors import SimulationError, SimulationTypeError
+
+
+def _span(start: Any, stop: Any, what: str) -> None:
+    for name, value in (("start", start), ("stop", stop)):
+        if not isinstance(value, int) or isinstance(value, bool):
+            raise SimulationTypeError(f"{what} {name} must be an integer, got {value!r}")
+    if not 0 <= start <= stop:
+        raise SimulationError(f"{what} needs 0 <= start <= stop, got start={start}, stop={stop}")
+
 
 __all__ = ["NoiseBurst", "SimFaults", "StuckWheels", "WheelSet"]
 
@@ -45,10 +54,7 @@ class StuckWheels:
     wheels: WheelSet = "both"
 
     def __post_init__(self) -> None:
-        if not 0 <= self.start <= self.stop:
-            raise SimulationError(
-                f"a stuck span needs 0 <= start <= stop, got start={self.start}, stop={self.stop}"
-            )
+        _span(self.start, self.stop, "a stuck span")
         if self.wheels not in ("both", "left", "right"):
             raise SimulationError(f"wheels must be 'both', 'left' or 'right', got {self.wheels!r}")
 
@@ -68,10 +74,9 @@ class NoiseBurst:
     sd: float
 
     def __post_init__(self) -> None:
-        if not 0 <= self.start <= self.stop:
-            raise SimulationError(
-                f"a noise burst needs 0 <= start <= stop, got start={self.start}, stop={self.stop}"
-            )
+        _span(self.start, self.stop, "a noise burst")
+        if not isinstance(self.sd, int | float) or isinstance(self.sd, bool):
+            raise SimulationTypeError(f"a noise level must be a number, got {self.sd!r}")
         if not self.sd >= 0:
             raise SimulationError(f"a noise level must be >= 0, got {self.sd!r}")
 
@@ -109,6 +114,16 @@ class SimFaults:
     noise: tuple[NoiseBurst, ...] = ()
 
     def __post_init__(self) -> None:
+        for name, items, kind in (
+            ("stuck", self.stuck, StuckWheels),
+            ("noise", self.noise, NoiseBurst),
+        ):
+            if not isinstance(items, tuple | list) or not all(isinstance(x, kind) for x in items):
+                raise SimulationTypeError(
+                    f"{name} must be a tuple of {kind.__name__}, got {items!r}"
+                )
+        if not isinstance(self.stuck_rate, int | float) or isinstance(self.stuck_rate, bool):
+            raise SimulationTypeError(f"stuck_rate must be a number, got {self.stuck_rate!r}")
         if not 0.0 <= self.stuck_rate <= 1.0:
             raise SimulationError(f"stuck_rate must be in [0, 1], got {self.stuck_rate!r}")
         lo, hi = self.stuck_length

@@ -27,7 +27,8 @@ from typing import Any, SupportsFloat
 import numpy as np
 import numpy.typing as npt
 
-from robot.errors import RobotError
+from lts._validate import require_seed
+from robot.errors import RobotError, SimulationError, SimulationTypeError
 from robot.experiment import ACTION_SETS, experiment_arena
 from robot.interface import Action
 from robot.khepera2 import BODY_RADIUS_MM, IR_MAX
@@ -116,14 +117,16 @@ class KheperaEnv(gymnasium.Env[npt.NDArray[np.int64], np.int64]):
         sim: dict[str, Any] | None = None,
     ) -> None:
         if actions not in ACTION_SETS:
-            raise RobotError(f"actions must be one of {sorted(ACTION_SETS)}, got {actions!r}")
+            raise SimulationError(f"actions must be one of {sorted(ACTION_SETS)}, got {actions!r}")
         if counters not in COUNTERS:
-            raise RobotError(f"counters must be one of {list(COUNTERS)}, got {counters!r}")
+            raise SimulationError(f"counters must be one of {list(COUNTERS)}, got {counters!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise RobotError(
+            raise SimulationError(
                 f"render_mode must be one of {self.metadata['render_modes']} or None, "
                 f"got {render_mode!r}"
             )
+        if sim is not None and not isinstance(sim, dict):
+            raise SimulationTypeError(f"sim must be a dict of KheperaSim options, got {sim!r}")
         self.arena_name = arena
         self.arena = experiment_arena(arena)  # raises ArenaError on an unknown name
         self.commands: tuple[Action, ...] = ACTION_SETS[actions]
@@ -143,6 +146,9 @@ class KheperaEnv(gymnasium.Env[npt.NDArray[np.int64], np.int64]):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[npt.NDArray[np.int64], dict[str, Any]]:
         """Put a fresh simulated robot at the arena's start; see the class notes on seeds."""
+        require_seed(seed)
+        if isinstance(seed, np.random.Generator):
+            raise SimulationTypeError("seed must be a non-negative integer or None")
         super().reset(seed=seed)
         from robot.sim import KheperaSim
 
@@ -161,7 +167,10 @@ class KheperaEnv(gymnasium.Env[npt.NDArray[np.int64], np.int64]):
         if self.robot is None:
             raise RobotError("call reset() before step()")
         if not self.action_space.contains(action):
-            raise RobotError(f"action must be in {self.action_space}, got {action!r}")
+            bad = SimulationError
+            if not isinstance(action, int | np.integer) or isinstance(action, bool):
+                bad = SimulationTypeError
+            raise bad(f"action must be in {self.action_space}, got {action!r}")
         command = self.commands[int(action)]
         result = self.robot.move(*command)
         after = self._observe()

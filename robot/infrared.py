@@ -15,7 +15,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from robot.errors import SimulationError
+from robot.errors import SimulationError, SimulationTypeError
 from robot.khepera2 import (
     BODY_RADIUS_MM,
     IR_AMBIENT,
@@ -82,6 +82,8 @@ class InfraredSensors:
     """
 
     def __init__(self, walls: Sequence[tuple[Any, Any]]) -> None:
+        if isinstance(walls, str | bytes) or not isinstance(walls, Sequence):
+            raise SimulationTypeError(f"walls must be a sequence of segments, got {walls!r}")
         self.wall_a = np.array([a for a, _ in walls], dtype=float).reshape(-1, 2)
         self.wall_e = np.array([b for _, b in walls], dtype=float).reshape(-1, 2) - self.wall_a
 

@@ -22,6 +22,9 @@ from __future__ import annotations
 import itertools
 import math
 
+from lts._validate import require_finite, require_number
+from robot.errors import SimulationError
+
 __all__ = [
     "BODY_DIAMETER_MM",
     "BODY_RADIUS_MM",
@@ -140,6 +143,9 @@ def ir_value(distance_mm: float) -> float:
     >>> ir_value(20.0), ir_value(25.0), ir_value(500.0)
     (450.0, 362.5, 10.0)
     """
+    distance_mm = require_number(distance_mm, "distance_mm")
+    if math.isnan(distance_mm) or distance_mm < 0:
+        raise SimulationError(f"distance_mm must be >= 0 (inf for nothing), got {distance_mm!r}")
     if math.isinf(distance_mm) or distance_mm >= IR_RANGE_MM:
         return IR_AMBIENT
     table = IR_TABLE
@@ -186,7 +192,10 @@ def profile_time(
     >>> round(profile_time(100), 3), round(profile_time(300), 3)
     (0.4, 0.693)
     """
-    d = abs(distance_pulses)
+    d = abs(require_finite(distance_pulses, "distance_pulses"))
+    for name, value in (("speed", speed), ("accel", accel)):
+        if not require_finite(value, name) > 0:
+            raise SimulationError(f"{name} must be > 0, got {value!r}")
     if d * accel <= speed * speed:
         return 2.0 * math.sqrt(d / accel)
     return d / speed + speed / accel

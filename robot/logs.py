@@ -26,6 +26,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from lts._validate import require_path
+from lts.errors import LtsTypeError
 from robot.errors import RobotError
 
 __all__ = [
@@ -142,7 +144,7 @@ class LogWriter:
     """
 
     def __init__(self, path: str | os.PathLike[str]) -> None:
-        self.path = Path(path)
+        self.path = Path(require_path(path, "log path"))
         self.path.parent.mkdir(parents=True, exist_ok=True)
         # Unbuffered: one os-level write per row, so no row is ever half in a buffer.
         self._file: Any = open(self.path, "wb", buffering=0)  # noqa: SIM115 - closed in close()
@@ -151,6 +153,8 @@ class LogWriter:
 
     def write(self, row: LogRow) -> None:
         """Append one row and hand it to the operating system."""
+        if not isinstance(row, LogRow):
+            raise LtsTypeError(f"write takes a LogRow, got {type(row).__name__}")
         if len(row.before) != STATE_LEN or len(row.after) != STATE_LEN:
             raise LogError(
                 f"row {row.step}: states must have {STATE_LEN} values, got "
@@ -214,7 +218,7 @@ def _parse(fields: list[str], where: str) -> LogRow:
 
 def iter_log(path: str | os.PathLike[str]) -> Iterator[LogRow]:
     """The rows of a log, one at a time; see :func:`read_log`."""
-    p = Path(path)
+    p = Path(require_path(path, "log path"))
     try:
         data = p.read_bytes()
     except OSError as err:

@@ -29,6 +29,8 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Polygon
 
+from lts._validate import require_count, require_finite, require_path
+from lts.errors import LtsError, LtsTypeError
 from robot.khepera2 import BODY_RADIUS_MM, IR_RANGE_MM
 from robot.sim import KheperaSim
 
@@ -45,6 +47,20 @@ _WALL, _FLOOR, _OBJ0, _OBJ, _PATH, _ROBOT, _HIT, _MISS = (
     "tab:red",
     "0.6",
 )
+
+
+def _check_sim(sim: object) -> None:
+    if not isinstance(sim, KheperaSim):
+        raise LtsTypeError(f"sim must be a KheperaSim, got {type(sim).__name__}")
+
+
+def _size(size: object) -> tuple[float, float]:
+    if not isinstance(size, tuple | list) or len(size) != 2:
+        raise LtsTypeError(f"size must be (width, height) in inches, got {size!r}")
+    w, h = require_finite(size[0], "width"), require_finite(size[1], "height")
+    if not (w > 0 and h > 0):
+        raise LtsError(f"size must be positive, got {size!r}")
+    return (w, h)
 
 
 def draw(
@@ -84,6 +100,9 @@ def draw(
     >>> ax.get_title()
     'arena box, 0 commands'
     """
+    _check_sim(sim)
+    if not isinstance(ax, Axes):
+        raise LtsTypeError(f"ax must be matplotlib Axes, got {type(ax).__name__}")
     arena = sim.arena
     ax.add_patch(Polygon(arena.boundary, closed=True, facecolor=_FLOOR, edgecolor=_WALL, lw=2))
     for wall in arena.walls:
@@ -153,7 +172,8 @@ def picture(
     >>> picture(KheperaSim("II"), rays=False).axes[0].get_aspect()
     1.0
     """
-    fig = Figure(figsize=size, layout="constrained")
+    _check_sim(sim)
+    fig = Figure(figsize=_size(size), layout="constrained")
     draw(sim, fig.add_subplot(), rays=rays, trajectory=trajectory, title=title)
     return fig
 
@@ -179,7 +199,10 @@ def save_picture(
     ...     out.stat().st_size > 0
     True
     """
-    path = Path(path)
+    path = Path(require_path(path, "picture path"))
+    if not path.name:
+        raise LtsError(f"picture path {str(path)!r} names no file")
+    require_count(dpi, "dpi", minimum=1)
     fig = picture(sim, size=size, rays=rays, trajectory=trajectory, title=title)
     fig.savefig(path, dpi=dpi)
     return path
@@ -205,7 +228,7 @@ def response_picture(*, seed: int = 0, size: tuple[float, float] = (5.0, 3.0)) -
     for gap in gaps:
         sim.set_pose(xmax - BODY_RADIUS_MM - float(gap), 100.0, 0.0)
         readings.append(sim.proximity()[2])
-    fig = Figure(figsize=size, layout="constrained")
+    fig = Figure(figsize=_size(size), layout="constrained")
     ax = fig.add_subplot()
     d, v = zip(*IR_TABLE, strict=True)
     ax.plot(d, v, "-", color="0.3", lw=1, label="response table (to the sensor)")

@@ -18,6 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from lts._validate import require_path
+from lts.errors import LtsTypeError
 from robot.evaluation import WINDOW, score_rows
 from robot.logs import LogRow
 
@@ -31,6 +33,11 @@ STYLE = {
 #: Figure size in inches and resolution: small PNGs for the documentation.
 FIGSIZE = (6.4, 3.4)
 DPI = 100
+
+
+def _sequence(values: Any, what: str) -> None:
+    if isinstance(values, str | bytes) or not isinstance(values, Sequence):
+        raise LtsTypeError(f"{what} must be a sequence, got {type(values).__name__}")
 
 
 def _pyplot() -> Any:
@@ -70,6 +77,9 @@ def learning_figure(
     >>> path.read_bytes()[:4] == b"\\x89PNG"
     True
     """
+    if not isinstance(curves, Mapping):
+        raise LtsTypeError(f"curves must map learners to curves, got {type(curves).__name__}")
+    require_path(path, "figure path")
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=FIGSIZE)
     for learner, per_seed in curves.items():
@@ -117,6 +127,8 @@ def collisions_figure(entries: Sequence[Mapping[str, Any]], path: str | os.PathL
     >>> path.exists()
     True
     """
+    _sequence(entries, "entries")
+    require_path(path, "figure path")
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=FIGSIZE)
     width = 0.38
@@ -161,6 +173,8 @@ def log_figure(rows: Sequence[LogRow], path: str | os.PathLike[str], *, title: s
     >>> path.exists()
     True
     """
+    _sequence(rows, "rows")
+    require_path(path, "figure path")
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=FIGSIZE)
     for learner in STYLE:

@@ -23,6 +23,8 @@ from collections.abc import Hashable, Sequence
 
 import numpy as np
 
+from lts._validate import require_finite, require_hashable, require_seed
+from lts.errors import LtsError, LtsTypeError
 from lts.metrics import Metric, manhattan
 from reversibility.empirical import NearestIndex, Prediction
 from reversibility.errors import check_tolerance
@@ -45,9 +47,14 @@ def reward(action: tuple[int, int], stalled: bool) -> float:
     >>> reward((300, 300), False), reward((100, -100), False), reward((100, 100), True)
     (6.0, 2.0, -5.0)
     """
+    if not isinstance(stalled, bool | np.bool_):
+        raise LtsTypeError(f"stalled must be a bool, got {stalled!r}")
+    if not isinstance(action, tuple) or len(action) != 2:
+        raise LtsTypeError(f"action must be a pair (m1, m2), got {action!r}")
+    m1, m2 = (require_finite(m, "a wheel command") for m in action)
     if stalled:
         return STALL_REWARD
-    return (abs(action[0]) + abs(action[1])) / REWARD_SCALE
+    return (abs(m1) + abs(m2)) / REWARD_SCALE
 
 
 class QLearner:
@@ -85,8 +92,12 @@ class QLearner:
     ) -> None:
         self.delta = check_tolerance("delta", delta)
         self.alpha = check_tolerance("alpha", alpha)
+        if not 0 < self.alpha <= 1:
+            raise LtsError(f"alpha={alpha!r} must be a learning rate in (0, 1]")
+        if not isinstance(metric, Metric):
+            raise LtsTypeError(f"metric must be an lts.metrics.Metric, got {metric!r}")
         self.metric = metric
-        self._rng = np.random.default_rng(seed)
+        self._rng = np.random.default_rng(require_seed(seed))
         self._index: dict[Hashable, NearestIndex] = {}
         self._q: dict[Hashable, list[float]] = {}
 
@@ -95,6 +106,9 @@ class QLearner:
         return sum(len(v) for v in self._q.values())
 
     def _entry(self, s: Sequence[float], a: Hashable) -> int:
+        require_hashable(a, "action")
+        if isinstance(s, str | bytes) or not isinstance(s, Sequence | np.ndarray):
+            raise LtsTypeError(f"state must be a sequence of numbers, got {s!r}")
         index = self._index.get(a)
         if index is None:
             return -1
@@ -119,6 +133,7 @@ class QLearner:
 
     def update(self, s: Sequence[float], a: Hashable, r: float) -> None:
         """``Q(s, a) ← Q(s, a) + α r``, creating the entry at ``s`` if none is within ``δ``."""
+        r = require_finite(r, "reward")
         i = self._entry(s, a)
         if i < 0:
             index = self._index.get(a)

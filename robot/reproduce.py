@@ -29,14 +29,18 @@ from typing import Any
 
 import numpy as np
 
+from lts._validate import require_count, require_finite, require_path, require_seed
+from lts.errors import LtsTypeError
 from robot.configuration import run_experiment
 from robot.errors import RobotError
 from robot.evaluation import WINDOW, score_rows
 from robot.experiment import (
+    ACTION_SETS,
     DEFAULT_DELTA,
     DEFAULT_EPS,
     REPORT_AT,
     WHEEL_INDICES,
+    ExperimentError,
     paper_model,
     refined_model,
 )
@@ -102,6 +106,20 @@ class Plan:
     extra: Mapping[str, Any] = field(default_factory=dict)
     faults: Sequence[tuple[str, str, int, int]] = ()
     fault_seeds: int = 3
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str):
+            raise LtsTypeError(f"a plan's name is a str, got {self.name!r}")
+        require_count(self.seeds, "seeds", minimum=1)
+        require_count(self.fault_seeds, "fault_seeds")
+        if not isinstance(self.steps, Mapping):
+            raise LtsTypeError(f"steps must map action sets to counts, got {self.steps!r}")
+        for actions, n in self.steps.items():
+            if actions not in ACTION_SETS:
+                raise ExperimentError(f"steps: unknown action set {actions!r}; known: 1d, 2d")
+            require_count(n, f"steps[{actions!r}]", minimum=1)
+        require_finite(self.delta, "delta")
+        require_finite(self.eps, "eps")
 
     def jobs(self) -> list[tuple[str, dict[str, Any], int]]:
         """``(kind, config, seed)`` for every run, longest first (better packing).
@@ -212,6 +230,15 @@ class PlanRun:
     config: Mapping[str, Any]
     seed: int
 
+    def __post_init__(self) -> None:
+        if self.kind not in ("learn", "censor", "fault"):
+            raise ExperimentError(
+                f"a run's kind is 'learn', 'censor' or 'fault', got {self.kind!r}"
+            )
+        if not isinstance(self.config, Mapping):
+            raise LtsTypeError(f"a run's config is a mapping, got {self.config!r}")
+        require_seed(self.seed)
+
     @property
     def key(self) -> str:
         """The run's identity in ``runs.jsonl``: a stable hash of kind, configuration and seed."""
@@ -264,7 +291,10 @@ class RunOutcome:
         self, learner: str, scope: str = "forward", measure: str = "accuracy"
     ) -> tuple[float, ...]:
         """One learner's windowed score on ``forward`` or ``all`` actions."""
-        return tuple(self.curves[f"{learner}/{scope}/{measure}"])
+        key = f"{learner}/{scope}/{measure}"
+        if key not in self.curves:
+            raise ExperimentError(f"no curve {key!r}; the run has {sorted(self.curves)}")
+        return tuple(self.curves[key])
 
     def to_json(self) -> dict[str, Any]:
         """The outcome as plain JSON values (the run's ``key`` included)."""
@@ -283,6 +313,11 @@ class RunOutcome:
         >>> RunOutcome.from_json(json.loads(json.dumps(out.to_json()))) == out
         True
         """
+        if not isinstance(doc, Mapping):
+            raise LtsTypeError(f"an outcome is a JSON object, got {type(doc).__name__}")
+        missing = {"run", "curves", "stalls_per_100"} - set(doc)
+        if missing:
+            raise ExperimentError(f"an outcome needs {sorted(missing)}")
         fields = {k: v for k, v in doc.items() if k not in ("key", "run", "curves", "logs")}
         r = doc["run"]
         config = {k: _untuple(v) for k, v in r["config"].items()}
@@ -364,6 +399,10 @@ def _at(curves: Sequence[Sequence[float]], at: str) -> float | None:
 
 def summary_document(results: Sequence[RunOutcome], plan: Plan) -> dict[str, Any]:
     """The ``summary.json`` document from the runs' outcomes (named ``summarize`` before)."""
+    if isinstance(results, str | bytes) or not isinstance(results, Sequence):
+        raise LtsTypeError(f"results must be a sequence of RunOutcome, got {results!r}")
+    if not isinstance(plan, Plan):
+        raise LtsTypeError(f"plan must be a Plan, got {type(plan).__name__}")
     configs = []
     learn = [r for r in results if r.run.kind == "learn"]
     for arena in plan.arenas:
@@ -664,8 +703,13 @@ def reproduce(
     """
     from robot.engine import SYNCHRONOUS, Progress, execute
 
+    outdir = Path(require_path(out, "out"))
+    if not isinstance(plan, Plan):
+        raise LtsTypeError(f"plan must be a Plan, got {type(plan).__name__}")
+    require_count(jobs, "jobs", minimum=1)
+    if started is not None:
+        require_finite(started, "started")
     start = time.monotonic() if started is None else started
-    outdir = Path(out)
     log_dir = outdir / "logs"
     try:
         outdir.mkdir(parents=True, exist_ok=True)

@@ -566,6 +566,8 @@ class KheperaSim(Robot):
         >>> sim.proximity()[2:4]  # the front pair, about 21 mm from the wall
         (429, 429)
         """
+        if not isinstance(noiseless, bool):
+            raise SimulationTypeError(f"noiseless must be a bool, got {noiseless!r}")
         sd = self.faults.noise_sd(max(self._commands - 1, 0), self.noise)
         return self._ir.readings(self.ray_distances(), sd=sd, rng=self._rng, noiseless=noiseless)
 

@@ -10,9 +10,34 @@ of walls or sensors.
 from __future__ import annotations
 
 import math
+import numbers
 from typing import Literal
 
+import numpy as np
+
+from lts._validate import require_finite
+from robot.errors import SimulationError, SimulationTypeError
 from robot.khepera2 import PULSE_MM
+
+
+def _pair(left: object, right: object, what: str) -> list[float]:
+    """Two finite numbers, or a :class:`SimulationError` (a wrong type: also a TypeError)."""
+    out = []
+    for side, value in (("left", left), ("right", right)):
+        if not isinstance(value, numbers.Real) or isinstance(value, bool | np.bool_):
+            raise SimulationTypeError(f"the {side} {what} must be a number, got {value!r}")
+        if not math.isfinite(value):
+            raise SimulationError(f"the {side} {what} must be finite, got {value!r}")
+        out.append(float(value))
+    return out
+
+
+def _measured(measured: object) -> tuple[float, float]:
+    if not isinstance(measured, tuple | list) or len(measured) != 2:
+        raise SimulationTypeError(f"measured must be (left, right) speeds, got {measured!r}")
+    left, right = _pair(measured[0], measured[1], "measured speed")
+    return (left, right)
+
 
 __all__ = ["AT_REST_PULSES_S", "TARGET_TOLERANCE_PULSES", "WheelController"]
 
@@ -45,6 +70,9 @@ class WheelController:
     """
 
     def __init__(self, *, speed_limit: float, accel: float, dt: float) -> None:
+        for name, value in (("speed_limit", speed_limit), ("accel", accel), ("dt", dt)):
+            if not require_finite(value, name) > 0:
+                raise SimulationError(f"{name} must be a finite number > 0, got {value!r}")
         self.speed_limit, self.accel, self.dt = speed_limit, accel, dt
         self.count = [0.0, 0.0]
         self.target = [0.0, 0.0]
@@ -54,16 +82,16 @@ class WheelController:
     def set_targets(self, left: float, right: float) -> None:
         """Position mode, towards absolute target counters."""
         self.mode = "position"
-        self.target = [float(left), float(right)]
+        self.target = _pair(left, right, "target")
 
     def set_speeds(self, left: float, right: float) -> None:
         """Speed mode, each wheel at a speed in pulses/s."""
         self.mode = "speed"
-        self.speed = [float(left), float(right)]
+        self.speed = _pair(left, right, "speed")
 
     def set_counters(self, left: float, right: float) -> None:
         """Set the counters; in position mode the controller then holds the wheels there."""
-        self.count = [float(left), float(right)]
+        self.count = _pair(left, right, "counter")
         if self.mode == "position":
             self.target = [float(left), float(right)]
 
@@ -73,10 +101,10 @@ class WheelController:
 
     def on_target(self, measured: tuple[float, float]) -> bool:
         """Whether a position move is on target with the wheels (at ``measured`` speeds) at rest."""
+        sl, sr = _measured(measured)
         if self.mode != "position":
             return False
         tol = TARGET_TOLERANCE_PULSES
-        sl, sr = measured
         return (
             abs(self.target[0] - self.count[0]) <= tol
             and abs(self.target[1] - self.count[1]) <= tol
@@ -86,12 +114,14 @@ class WheelController:
 
     def command(self, measured: tuple[float, float]) -> tuple[float, float]:
         """The speeds ``(left, right)`` to command for the next step, pulses/s."""
+        measured = _measured(measured)
         if self.mode == "position":
             return (self._profile(0, measured[0]), self._profile(1, measured[1]))
         return (self.speed[0], self.speed[1])
 
     def advance(self, forward_mm: float, turn_mm: float) -> None:
         """Count a step's travel: the body's forward motion and each wheel's share of its turn."""
+        forward_mm, turn_mm = _pair(forward_mm, turn_mm, "travel")
         self.count[0] += (forward_mm - turn_mm) / PULSE_MM
         self.count[1] += (forward_mm + turn_mm) / PULSE_MM
 

@@ -36,7 +36,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         prog="python -m robot.emulator",
         description="Serve the emulated Khepera II firmware on a pseudo-terminal.",
     )
-    parser.add_argument("--arena", default="I", help="simulator arena (default I)")
+    parser.add_argument(
+        "--arena",
+        default="I",
+        help="the experiment's arena, as reversibility run --arena builds it (default I)",
+    )
     parser.add_argument("--seed", type=int, default=0, help="simulator and fault seed")
     parser.add_argument("--baud", type=int, default=kp.BAUDRATE, help="the robot's baud rate")
     parser.add_argument(
@@ -54,6 +58,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--quiet", action="store_true", help="print nothing")
     args = parser.parse_args(argv)
 
+    from robot.experiment import experiment_arena
     from robot.sim import KheperaSim
 
     logging.basicConfig(level=logging.WARNING if args.quiet else logging.INFO)
@@ -61,7 +66,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     previous = signal.signal(signal.SIGTERM, lambda *_: stop.set())
     try:
         faults = Faults(garble=args.garble, drop=args.drop)
-        sim = KheperaSim(args.arena, seed=args.seed)
+        sim = KheperaSim(experiment_arena(args.arena), seed=args.seed)
         with serve_pty(
             sim,
             faults=faults,

@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
 
+from lts._validate import require_seed
 from robot.khepera import protocol as kp
 from robot.khepera2 import SPEED_UNIT_PULSES_S
 
@@ -237,6 +238,12 @@ class Firmware:
         realtime: bool = False,
         clock: Callable[[], float] = time.monotonic,
     ) -> None:
+        if not isinstance(backend, FirmwareBackend):
+            raise kp.CommandTypeError(
+                f"backend must be a FirmwareBackend, got {type(backend).__name__}"
+            )
+        if faults is not None and not isinstance(faults, Faults):
+            raise kp.CommandTypeError(f"faults must be Faults or None, got {faults!r}")
         self.backend = backend
         self.faults = faults if faults is not None else Faults()
         self.poll_dt = float(poll_dt if poll_dt is not None else backend.dt)
@@ -251,7 +258,7 @@ class Firmware:
         #: Held while a chunk of input is processed; hold it to read the
         #: backend from another thread while a server runs.
         self.lock = threading.RLock()
-        self._rng = np.random.default_rng(seed)
+        self._rng = np.random.default_rng(require_seed(seed))
         self._line = bytearray()
         self._overflow = False
         self._mode = kp.MODE_POSITION  # as the simulator starts: holding its counters
@@ -293,6 +300,8 @@ class Firmware:
         >>> fw.feed(b"G,1"), fw.feed(b",2\\r\\n")
         ([], [Reply(data=b'g\\r\\n', delay=0.0)])
         """
+        if not isinstance(data, bytes | bytearray):
+            raise kp.CommandTypeError(f"feed takes bytes, got {type(data).__name__}")
         with self.lock:
             data = self._corrupt(data, inbound=True)
             replies = []
@@ -321,6 +330,8 @@ class Firmware:
         >>> fw.execute(b"H"), fw.execute(b"H,1"), fw.execute(b"?")
         (b'h,0,0\\r\\n', b'z,Protocol error\\r\\n', b'z,Unknown command\\r\\n')
         """
+        if not isinstance(line, bytes | bytearray):
+            raise kp.CommandTypeError(f"execute takes bytes, got {type(line).__name__}")
         try:
             letter, args = kp.parse_command(line)
         except kp.CommandError as err:
@@ -493,6 +504,10 @@ class SimBackend:
     """
 
     def __init__(self, sim: KheperaSim) -> None:
+        from robot.sim import KheperaSim
+
+        if not isinstance(sim, KheperaSim):
+            raise kp.CommandTypeError(f"SimBackend drives a KheperaSim, got {type(sim).__name__}")
         self.sim = sim
         self.dt = sim.dt
 

@@ -28,6 +28,7 @@ from collections.abc import Iterator
 
 import numpy as np
 
+from lts._validate import require_count
 from robot.emulator.firmware import Faults, Firmware, FirmwareBackend, SimBackend
 from robot.khepera import protocol as kp
 
@@ -73,6 +74,9 @@ class PtyServer:
         wire_delay: bool = False,
         check_line: bool = True,
     ) -> None:
+        if not isinstance(firmware, Firmware):
+            raise kp.CommandTypeError(f"PtyServer serves a Firmware, got {type(firmware).__name__}")
+        require_count(baudrate, "baudrate", minimum=1)
         self.firmware = firmware
         self.baudrate = baudrate
         self.wire_delay = wire_delay
@@ -300,7 +304,7 @@ def serve_pty(
         elif isinstance(robot, FirmwareBackend):
             backend = robot
         else:
-            raise kp.CommandError(
+            raise kp.CommandTypeError(
                 f"serve_pty needs a KheperaSim, a FirmwareBackend or a Firmware, got {robot!r}"
             )
         firmware = Firmware(

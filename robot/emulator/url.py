@@ -44,7 +44,10 @@ from typing import Any
 import serial
 from serial.serialutil import PortNotOpenError, SerialBase, SerialException
 
+from lts._validate import require_count
+from lts.errors import LtsTypeError
 from robot.emulator.firmware import Faults, Firmware, SimBackend
+from robot.errors import PortError
 
 __all__ = [
     "PACKAGE",
@@ -73,6 +76,8 @@ def is_emulator_url(url: str) -> bool:
     >>> is_emulator_url("KHEPERA-SIM://?arena=II"), is_emulator_url("/dev/ttyUSB0")
     (True, False)
     """
+    if not isinstance(url, str):
+        raise LtsTypeError(f"url {url!r} is {type(url).__name__}, expected a str")
     return url.lower().startswith(SCHEME + "://")
 
 
@@ -96,7 +101,7 @@ def open_url(url: str, **options: Any) -> Serial:
     >>> port.close()
     """
     if not is_emulator_url(url):
-        raise SerialException(f"expected a URL {SCHEME}://?option=value&..., got {url!r}")
+        raise PortError(f"expected a URL {SCHEME}://?option=value&..., got {url!r}")
     port = Serial(None, **options)
     port.port = url
     port.open()
@@ -160,13 +165,15 @@ def firmware_from_url(url: str) -> Firmware:
     >>> fw.faults.garble, sorted(fw.faults.unknown), fw.backend.sim.arena.name
     (0.01, ['O'], 'II')
     """
+    if not isinstance(url, str):
+        raise LtsTypeError(f"url {url!r} is {type(url).__name__}, expected a str")
     parts = urllib.parse.urlsplit(url)
     if parts.scheme.lower() != SCHEME:
-        raise SerialException(f"expected a URL {SCHEME}://?option=value&..., got {url!r}")
+        raise PortError(f"expected a URL {SCHEME}://?option=value&..., got {url!r}")
     query = urllib.parse.parse_qs(parts.query, keep_blank_values=True, strict_parsing=False)
     unknown = set(query) - _OPTIONS
     if unknown:
-        raise SerialException(
+        raise PortError(
             f"unknown option(s) {sorted(unknown)} in {url!r}; known: {sorted(_OPTIONS)}"
         )
     opt = {k: v[-1] for k, v in query.items()}
@@ -190,10 +197,12 @@ def firmware_from_url(url: str) -> Firmware:
         fault_seed = int(opt.get("fault_seed", str(seed)))
         hold = opt.get("hold", "1") not in ("0", "false", "no")
     except ValueError as err:
-        raise SerialException(f"bad option in {url!r}: {err}") from err
+        raise PortError(f"bad option in {url!r}: {err}") from err
+    from robot.experiment import experiment_arena
     from robot.sim import KheperaSim  # here, not at import: pymunk only when a URL is opened
 
-    sim = KheperaSim(opt.get("arena", "I"), **sim_options)
+    # The experiment's arena of that name, as ``reversibility run --arena`` builds it.
+    sim = KheperaSim(experiment_arena(opt.get("arena", "I")), **sim_options)
     return Firmware(SimBackend(sim), faults=faults, seed=fault_seed, hold_readings=hold)
 
 
@@ -256,6 +265,7 @@ class Serial(SerialBase):
         return len(self._rx)
 
     def read(self, size: int = 1) -> bytes:
+        size = require_count(size, "size")
         if not self.is_open:
             raise PortNotOpenError()
         timeout = self._timeout
@@ -276,6 +286,8 @@ class Serial(SerialBase):
     def write(self, data: bytes) -> int:
         if not self.is_open or self.firmware is None:
             raise PortNotOpenError()
+        if not isinstance(data, bytes | bytearray | memoryview):
+            raise LtsTypeError(f"write takes bytes, got {type(data).__name__}")
         data = bytes(data)
         now = time.monotonic()
         for reply in self.firmware.feed(data):

@@ -168,6 +168,8 @@ class CommandSpec:
         >>> COMMANDS["C"].safe_to_repeat((100, 100))
         False
         """
+        if not isinstance(args, tuple):
+            raise CommandTypeError(f"args must be a tuple of integers, got {type(args).__name__}")
         if self.read or self.letter == "G":
             return True
         if self.letter == "D":
@@ -236,6 +238,11 @@ def wire_time(n_bytes: int, *, baudrate: int = BAUDRATE) -> float:
     >>> round(wire_time(96, baudrate=9600), 6)
     0.11
     """
+    for name, value in (("n_bytes", n_bytes), ("baudrate", baudrate)):
+        if not isinstance(value, int) or isinstance(value, bool):
+            raise CommandTypeError(f"{name} must be an integer, got {value!r}")
+    if n_bytes < 0 or baudrate <= 0:
+        raise CommandError(f"expected n_bytes >= 0 and baudrate > 0, got {n_bytes}, {baudrate}")
     return n_bytes * BITS_PER_BYTE / baudrate
 
 
@@ -352,11 +359,18 @@ def format_reply(letter: str, *fields: int | str) -> bytes:
     >>> format_reply("c")
     b'c\\r\\n'
     """
+    if not isinstance(letter, str):
+        raise CommandTypeError(f"a reply's letter is a str, got {type(letter).__name__}")
+    for f in fields:
+        if not isinstance(f, int | str) or isinstance(f, bool):
+            raise CommandTypeError(f"a reply's fields are integers or str, got {f!r}")
     return ",".join([letter, *map(str, fields)]).encode("ascii") + EOL
 
 
 def _spec(letter: object) -> CommandSpec:
-    spec = COMMANDS.get(letter) if isinstance(letter, str) else None
+    if not isinstance(letter, str):
+        raise CommandTypeError(f"a command letter is a str, got {type(letter).__name__}")
+    spec = COMMANDS.get(letter)
     if spec is None:
         raise CommandError(f"unknown command {letter!r}; known commands: {', '.join(COMMANDS)}")
     return spec

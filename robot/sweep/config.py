@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from lts._validate import require_path
-from robot.errors import SweepError
+from robot.errors import SweepError, SweepTypeError
 
 __all__ = ["DEFAULT_RUN", "SweepConfig", "load_config"]
 
@@ -150,7 +150,7 @@ class SweepConfig:
 
     def __post_init__(self) -> None:
         if not isinstance(self.grid, Mapping):
-            raise SweepError(f"grid: expected a table of parameter lists, got {self.grid!r}")
+            raise SweepTypeError(f"grid: expected a table of parameter lists, got {self.grid!r}")
         if not isinstance(self.base, Mapping):
             raise SweepError(f"base: expected a table of fixed parameters, got {self.base!r}")
         grid: dict[str, tuple[Any, ...]] = {}
@@ -223,6 +223,8 @@ class SweepConfig:
         ...
         robot.errors.SweepError: sweep.seed: unknown key; known keys: seeds, metrics, ...
         """
+        if not isinstance(data, Mapping):
+            raise SweepTypeError(f"a sweep is a table of tables, got {type(data).__name__}")
         for table in data:
             if table not in _TABLES:
                 raise SweepError(f"{table}: unknown table; a sweep has {', '.join(_TABLES)}")

@@ -12,9 +12,11 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from lts._validate import require_path
 from robot.errors import SweepError
 from robot.sweep.config import SweepConfig
 from robot.sweep.results import cell, read_results
+from robot.sweep.runs import check_config
 from robot.sweep.summary import CI_LEVEL, mean_ci, values_by_point
 
 __all__ = ["plot_sensitivity"]
@@ -76,6 +78,8 @@ def plot_sensitivity(
     """
     from matplotlib.figure import Figure
 
+    check_config(config)
+    require_path(path, "plot path")
     names = list(config.grid)
     if not names:
         return None

@@ -14,6 +14,7 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import IO, Any
 
+from lts._validate import require_path
 from robot.errors import SweepError
 from robot.sweep.config import ID_COLUMNS, TAIL_COLUMNS, SweepConfig, canonical
 from robot.sweep.runs import SweepRun
@@ -56,7 +57,7 @@ def read_results(path: str | os.PathLike[str]) -> list[dict[str, str]]:
     ...     read_results(path)
     [{'key': 'ab', 'status': 'ok'}]
     """
-    records, _ = _records(Path(path))
+    records, _ = _records(Path(require_path(path, "results path")))
     if not records:
         return []
     header, *rows = records

@@ -15,13 +15,20 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from robot.errors import SweepError
+from lts._validate import require_seed
+from robot.errors import SweepError, SweepTypeError
 from robot.sweep.config import DEFAULT_RUN, SweepConfig, canonical, set_dotted
 
 __all__ = ["SweepRun", "expand", "run_key"]
 
 #: Hex digits of the SHA-256 kept in a run key: 64 bits, collisions are negligible.
 KEY_DIGITS = 16
+
+
+def check_config(config: object) -> None:
+    """Raise :class:`~robot.errors.SweepTypeError` unless ``config`` is a :class:`SweepConfig`."""
+    if not isinstance(config, SweepConfig):
+        raise SweepTypeError(f"config must be a SweepConfig, got {type(config).__name__}")
 
 
 def run_key(params: Mapping[str, Any], seed: int) -> str:
@@ -40,6 +47,9 @@ def run_key(params: Mapping[str, Any], seed: int) -> str:
     >>> len(run_key({}, 0))
     16
     """
+    if not isinstance(params, Mapping):
+        raise SweepTypeError(f"params must be a mapping, got {type(params).__name__}")
+    require_seed(seed)
     text = canonical({"params": dict(params), "seed": seed})
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:KEY_DIGITS]
 
@@ -91,6 +101,7 @@ def expand(config: SweepConfig) -> list[SweepRun]:
     >>> [run.params for run in expand(config)]
     [{'sim': {'dt': 1, 'noise': 0}}, {'sim': {'dt': 1, 'noise': 5}}]
     """
+    check_config(config)
     names = list(config.grid)
     points = [tuple(zip(names, values, strict=True)) for values in _product(config)]
     runs = []
@@ -110,6 +121,8 @@ def _product(config: SweepConfig) -> Iterable[tuple[Any, ...]]:
 def resolve_run(run: Callable[..., Any] | str | None, config: SweepConfig) -> Callable[..., Any]:
     if callable(run):
         return run
+    if run is not None and not isinstance(run, str):
+        raise SweepTypeError(f"run must be a callable or 'module:function', got {run!r}")
     name = run if run is not None else (config.run or DEFAULT_RUN)
     module_name, sep, attr = name.partition(":")
     if not sep:

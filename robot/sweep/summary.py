@@ -13,9 +13,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from robot.errors import SweepError, SweepTypeError
 from robot.sweep.config import SweepConfig
 from robot.sweep.results import cell, latest_rows, read_results
-from robot.sweep.runs import expand
+from robot.sweep.runs import check_config, expand
 
 __all__ = ["CI_LEVEL", "SummaryRow", "mean_ci", "summarize"]
 
@@ -46,6 +47,15 @@ def mean_ci(values: Sequence[float], *, level: float = CI_LEVEL) -> tuple[float,
     """
     from scipy import stats
 
+    if isinstance(values, str | bytes) or not isinstance(values, Iterable):
+        raise SweepTypeError(f"values must be a sequence of numbers, got {type(values).__name__}")
+    values = list(values)
+    if not all(isinstance(v, int | float) and not isinstance(v, bool) for v in values):
+        raise SweepTypeError(f"values must be numbers, got {values!r}")
+    if not isinstance(level, int | float) or isinstance(level, bool):
+        raise SweepTypeError(f"level must be a number, got {level!r}")
+    if not 0 < level < 1:
+        raise SweepError(f"level must be a confidence level in (0, 1), got {level!r}")
     finite = [float(v) for v in values if not math.isnan(float(v))]
     n = len(finite)
     if n == 0:
@@ -95,6 +105,9 @@ ci_low=nan, ci_high=nan)]
 def values_by_point(
     config: SweepConfig, results: str | os.PathLike[str] | Iterable[Mapping[str, str]]
 ) -> tuple[dict[tuple[tuple[str, Any], ...], list[Mapping[str, str]]], dict[Any, int]]:
+    check_config(config)
+    if isinstance(results, bytes) or not isinstance(results, str | os.PathLike | Iterable):
+        raise SweepTypeError(f"results must be a path or rows, got {type(results).__name__}")
     rows = read_results(results) if isinstance(results, (str, os.PathLike)) else results
     latest = latest_rows(rows)
     ok: dict[tuple[tuple[str, Any], ...], list[Mapping[str, str]]] = {}

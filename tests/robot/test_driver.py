@@ -29,7 +29,7 @@ import serial
 
 from robot.emulator import Faults, Firmware, PtyServer, SimBackend, serve_pty
 from robot.errors import LinkError, PortError, ProtocolError, ProtocolTimeout, RobotError
-from robot.experiment import motion_routine
+from robot.experiment import experiment_arena, motion_routine
 from robot.interface import ACTIONS_2D
 from robot.khepera import KheperaSerial, MotionStatus, open_robot
 from robot.khepera import driver as kd
@@ -57,7 +57,7 @@ class Link:
 
 
 def _pty_link(arena: str, **driver: object) -> Iterator[Link]:
-    fw = Firmware(SimBackend(KheperaSim(arena, seed=0, noise=0.0)))
+    fw = Firmware(SimBackend(KheperaSim(experiment_arena(arena), seed=0, noise=0.0)))
     with (
         serve_pty(fw) as path,
         KheperaSerial(path, timing="polls", timeout=PTY_TIMEOUT, **driver) as kh,  # type: ignore[arg-type]
@@ -414,7 +414,9 @@ class TestFaultSoak:
 class TestMotionRoutine:
     @pytest.mark.parametrize("arena", ["I", "II"])
     def test_300_actions_through_the_url_match_the_simulator(self, arena: str) -> None:
-        direct = motion_routine(KheperaSim(arena, seed=0), actions=ACTIONS_2D, steps=300, seed=1)
+        direct = motion_routine(
+            KheperaSim(experiment_arena(arena), seed=0), actions=ACTIONS_2D, steps=300, seed=1
+        )
         # Fresh sensor noise at every read cannot be confirmed by a second read
         # (nor read twice without changing the noise draws): one read per state.
         with open_robot(f"khepera-sim://?arena={arena}&seed=0&hold=0", confirm=False) as kh:

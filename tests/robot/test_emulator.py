@@ -280,6 +280,17 @@ class TestPseudoTerminal:
 
 
 class TestURL:
+    @pytest.mark.parametrize("name", ["I", "II", "box"])
+    def test_an_arena_name_is_the_experiments_arena(self, name: str) -> None:
+        # One name, one arena: the URL's arena I is `reversibility run --arena I`'s.
+        from robot.experiment import experiment_arena, make_robot
+
+        sim = firmware_from_url(f"khepera-sim://?arena={name}").backend.sim  # type: ignore[attr-defined]
+        with make_robot(name) as run_robot:
+            assert sim.arena == experiment_arena(name) == run_robot.arena  # type: ignore[attr-defined]
+        if name == "I":
+            assert sim.arena.bounds() == (0.0, 0.0, 200.0, 150.0)
+
     def test_options(self) -> None:
         fw = firmware_from_url(
             "khepera-sim://?arena=II&seed=4&noise=0&drop=0.1&garble=0.2&direction=reply"
