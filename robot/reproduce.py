@@ -357,6 +357,9 @@ def run_one(run: PlanRun, log_dir: str) -> RunOutcome:
     >>> len(out.curve("reversibility")), out.stalls_per_100 >= 0
     (1, True)
     """
+    if not isinstance(run, PlanRun):
+        raise LtsTypeError(f"run must be a PlanRun, got {type(run).__name__}")
+    require_path(log_dir, "log_dir")
     folder = os.path.join(log_dir, f"{run.kind}-{run.config['arena']}-{run.config['actions']}")
     result = run_experiment({**run.config, "log": folder}, seed=run.seed)
     outcome = RunOutcome(

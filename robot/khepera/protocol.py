@@ -23,6 +23,7 @@ Gavshin, Eppendahl, "Don't Do Things You Can't Undo", §III (the robot).
 
 from __future__ import annotations
 
+import numbers
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -239,7 +240,7 @@ def wire_time(n_bytes: int, *, baudrate: int = BAUDRATE) -> float:
     0.11
     """
     for name, value in (("n_bytes", n_bytes), ("baudrate", baudrate)):
-        if not isinstance(value, int) or isinstance(value, bool):
+        if not isinstance(value, numbers.Integral) or isinstance(value, bool):
             raise CommandTypeError(f"{name} must be an integer, got {value!r}")
     if n_bytes < 0 or baudrate <= 0:
         raise CommandError(f"expected n_bytes >= 0 and baudrate > 0, got {n_bytes}, {baudrate}")
@@ -362,7 +363,7 @@ def format_reply(letter: str, *fields: int | str) -> bytes:
     if not isinstance(letter, str):
         raise CommandTypeError(f"a reply's letter is a str, got {type(letter).__name__}")
     for f in fields:
-        if not isinstance(f, int | str) or isinstance(f, bool):
+        if not isinstance(f, numbers.Integral | str) or isinstance(f, bool):
             raise CommandTypeError(f"a reply's fields are integers or str, got {f!r}")
     return ",".join([letter, *map(str, fields)]).encode("ascii") + EOL
 

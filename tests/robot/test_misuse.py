@@ -27,6 +27,8 @@ from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 import reversibility_cli
 import robot
@@ -59,7 +61,7 @@ from robot.emulator import (
     serve_pty,
 )
 from robot.emulator.url import Serial
-from robot.errors import ProtocolError
+from robot.errors import ProtocolError, SimulationError
 from robot.khepera import KheperaSerial, open_robot, protocol
 from robot.sim import KheperaSim
 from robot.sweep import (
@@ -189,7 +191,6 @@ NO_BAD_VALUES = {
     "robot.reproduce.PlanRun.describe": "takes no parameters",
     "robot.reproduce.RunOutcome": "a result record that run_one builds",
     "robot.reproduce.RunOutcome.to_json": "takes no parameters",
-    "robot.reproduce.run_one": "a long run of a PlanRun that Plan.runs() builds",
     "robot.sim.KheperaSim.stop": "takes no parameters",
     "robot.sim.KheperaSim.targets": "takes no parameters",
     "robot.sim.KheperaSim.speeds": "takes no parameters",
@@ -644,6 +645,10 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
         ("plan None", lambda: reproduce.reproduce("r", plan=None), TYPE),
         ("jobs 0", lambda: reproduce.reproduce("r", plan=PLAN, jobs=0), VALUE),
     ],
+    "robot.reproduce.run_one": [
+        ("run None", lambda: reproduce.run_one(None, "logs"), TYPE),
+        ("empty log_dir", lambda: reproduce.run_one(RUN, ""), VALUE),
+    ],
     "robot.reproduce.summary_document": [
         ("None", lambda: reproduce.summary_document(None, PLAN), TYPE),
         ("plan None", lambda: reproduce.summary_document([], None), TYPE),
@@ -847,3 +852,36 @@ def test_misuse_raises_the_projects_error(
 def test_the_cli_parser_is_an_argparse_parser() -> None:
     # The sweep's cases fail for their argument, not always.
     assert isinstance(reversibility_cli.build_parser(with_robot=False), argparse.ArgumentParser)
+
+
+ANY_FLOAT = st.floats(allow_nan=True, allow_infinity=True)
+
+
+@given(left=ANY_FLOAT, right=ANY_FLOAT)
+def test_a_sim_command_is_taken_finite_or_refused(left: float, right: float) -> None:
+    # Whatever number comes, the simulator either refuses it with its error or
+    # holds finite speeds and targets afterwards (never a NaN pose).
+    for command in (SIM.set_speeds, SIM.set_targets):
+        try:
+            command(left, right)
+        except SimulationError:
+            assert (
+                not (math.isfinite(left) and math.isfinite(right)) or max(abs(left), abs(right)) > 1
+            )
+        else:
+            assert all(math.isfinite(v) for v in (*SIM.speeds(), *SIM.targets()))
+        SIM.stop()
+    x, y, heading = SIM.pose()
+    assert all(math.isfinite(v) for v in (x, y, heading))
+
+
+@given(left=ANY_FLOAT, right=ANY_FLOAT)
+def test_a_wheel_command_is_taken_finite_or_refused(left: float, right: float) -> None:
+    controller = wheels.WheelController(speed_limit=2000.0, accel=2500.0, dt=0.01)
+    finite = math.isfinite(left) and math.isfinite(right)
+    try:
+        controller.set_targets(left, right)
+    except SimulationError:
+        assert not finite
+    else:
+        assert finite and all(math.isfinite(v) for v in controller.command((0.0, 0.0)))
