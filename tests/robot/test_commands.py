@@ -27,6 +27,14 @@ TINY = Plan(
 
 
 class TestRun:
+    def test_the_default_out_is_a_folder_of_the_current_directory(
+        self, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+    ) -> None:
+        monkeypatch.chdir(tmp_path)
+        assert main(["run", "--steps", "3", "--no-progress"]) == 0
+        capsys.readouterr()
+        assert read_log(tmp_path / "runs" / "run-I-1d-0.csv")
+
     def test_a_simulated_run_writes_a_log_and_reports(self, tmp_path: Path, capsys) -> None:
         code = main(["run", "--arena", "II", "--steps", "120", "--seed", "3", "--out",
                      str(tmp_path), "--no-progress"])  # fmt: skip
