@@ -12,7 +12,10 @@ cannot run here says why in :data:`SCRIPTS_EXEMPT`.
 from __future__ import annotations
 
 import doctest
+import os
 import re
+import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -109,9 +112,23 @@ def test_every_page_with_scripts_is_known() -> None:
 
 
 @pytest.mark.parametrize("page", sorted(SCRIPTS_AT_LEAST))
-def test_page_scripts_run(page: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_page_scripts_run(page: str, tmp_path: Path) -> None:
+    # In a process of its own: a page may register things (an arena, an
+    # environment id) that the rest of the suite must not see.
     if page in NEEDS:
         require(NEEDS[page], reason=f"the examples of {page}")
-    monkeypatch.chdir(tmp_path)
     assert len(scripts_of(page)) >= SCRIPTS_AT_LEAST[page]
-    run_scripts(page)
+    program = (
+        "import sys; sys.path.insert(0, sys.argv[1]); "
+        "from tests.test_docs import run_scripts; run_scripts(sys.argv[2])"
+    )
+    repo = str(DOCS.parent)
+    done = subprocess.run(
+        [sys.executable, "-c", program, repo, page],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env={**os.environ, "MPLBACKEND": "Agg"},
+    )
+    assert done.returncode == 0, done.stderr[-4000:]
