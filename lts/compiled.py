@@ -10,6 +10,7 @@ plus ``8 (n + 1)`` bytes of offsets, within the ~32 bytes/transition target.
 
 from __future__ import annotations
 
+import gc
 from collections.abc import Hashable, Sequence
 from itertools import chain
 from typing import Any, NamedTuple
@@ -96,6 +97,7 @@ class CompiledLTS:
     in_ptr, in_src, in_act : numpy.ndarray
         The backward index: transitions into state ``i`` are
         ``in_ptr[i]:in_ptr[i+1]`` of ``in_src``/``in_act``, sorted by action.
+        Computed on first use (bulk classification never reads it).
     graph : dict
         Graph attributes carried over (``initial``, ``internal``, ...).
     duplicates : int
@@ -108,6 +110,7 @@ class CompiledLTS:
 
     __slots__ = (
         "_action_index",
+        "_backward",
         "_pairs",
         "_state_index",
         "act",
@@ -115,9 +118,6 @@ class CompiledLTS:
         "dst",
         "duplicates",
         "graph",
-        "in_act",
-        "in_ptr",
-        "in_src",
         "out_ptr",
         "prob",
         "src",
@@ -172,20 +172,42 @@ class CompiledLTS:
         self.graph = dict(graph or {})
         self.out_ptr = np.zeros(n + 1, dtype=np.int64)
         np.cumsum(np.bincount(src, minlength=n), out=self.out_ptr[1:])
-        k = max(len(actions), 1)
-        if n * n * k < 2**62:
-            # Triples are unique, so the combined key is too and any sort is exact.
-            border = np.argsort((dst.astype(np.int64) * k + act) * max(n, 1) + src)
-        else:  # pragma: no cover - needs more than 2**31 states and actions combined
-            border = np.lexsort((src, act, dst))
-        self.in_src = src[border]
-        self.in_act = act[border]
-        self.in_ptr = np.zeros(n + 1, dtype=np.int64)
-        np.cumsum(np.bincount(dst, minlength=n), out=self.in_ptr[1:])
+        # The backward index is built on first use: classification does not need it.
+        self._backward: tuple[IntArray, IntArray, npt.NDArray[np.int64]] | None = None
         self._state_index: dict[Hashable, int] | None = None
         self._action_index: dict[Hashable, int] | None = None
         self.prob: FloatArray | None = None
         self._pairs: Pairs | None = None
+
+    def _backward_index(self) -> tuple[IntArray, IntArray, npt.NDArray[np.int64]]:
+        """``(in_src, in_act, in_ptr)``, computed once."""
+        if self._backward is None:
+            src, act, dst = self.src, self.act, self.dst
+            n, k = self.n_states, max(self.n_actions, 1)
+            if n * n * k < 2**62:
+                # Triples are unique, so the combined key is too and any sort is exact.
+                border = np.argsort((dst.astype(np.int64) * k + act) * max(n, 1) + src)
+            else:  # pragma: no cover - needs more than 2**31 states and actions combined
+                border = np.lexsort((src, act, dst))
+            in_ptr = np.zeros(n + 1, dtype=np.int64)
+            np.cumsum(np.bincount(dst, minlength=n), out=in_ptr[1:])
+            self._backward = (src[border], act[border], in_ptr)
+        return self._backward
+
+    @property
+    def in_src(self) -> IntArray:
+        """Sources of the backward index (see the class docstring)."""
+        return self._backward_index()[0]
+
+    @property
+    def in_act(self) -> IntArray:
+        """Actions of the backward index (see the class docstring)."""
+        return self._backward_index()[1]
+
+    @property
+    def in_ptr(self) -> npt.NDArray[np.int64]:
+        """CSR offsets of the backward index by target (see the class docstring)."""
+        return self._backward_index()[2]
 
     @classmethod
     def from_arrays(
@@ -462,9 +484,7 @@ def _all_ints(states: list[Hashable]) -> bool:
     return all(type(s) is int for s in states)
 
 
-def _integer_targets(
-    states: list[Hashable], neighbours: list[dict[Hashable, Any]], count: int
-) -> IntArray | None:
+def _integer_targets(states: list[Hashable], targets: list[Hashable]) -> IntArray | None:
     """The target indices when every state is a plain ``int``, on arrays; else ``None``.
 
     Integer states (``.aut`` files, Gymnasium tables, generated worlds) are
@@ -475,17 +495,32 @@ def _integer_targets(
         return None
     try:
         labels = np.fromiter(states, dtype=np.int64, count=len(states))
-        targets = np.fromiter(chain.from_iterable(neighbours), dtype=np.int64, count=count)
+        found = np.fromiter(targets, dtype=np.int64, count=len(targets))
     except OverflowError:
         return None
     n = len(states)
     if labels[0] == 0 and labels[-1] == n - 1 and bool((np.diff(labels) == 1).all()):
-        return targets.astype(np.int32)  # the states are 0..n-1 in order
+        return found.astype(np.int32)  # the states are 0..n-1 in order
     order = np.argsort(labels, kind="stable")
-    return order[np.searchsorted(labels[order], targets)].astype(np.int32)
+    return order[np.searchsorted(labels[order], found)].astype(np.int32)
 
 
-def compile(G: nx.MultiDiGraph) -> CompiledLTS:
+def _transition_order(src: IntArray, act: IntArray, dst: IntArray, n: int, k: int) -> Any:
+    """The permutation sorting the edges of a graph by ``(src, act, dst)``.
+
+    ``src`` is already nondecreasing (networkx's node order), so a stable
+    sort of the combined key only reorders short runs; a graph holds each
+    ``(source, target, key)`` once, so nothing repeats.
+    """
+    if n * n * k < 2**62:
+        key = (src.astype(np.int64) * k + act) * n + dst
+        if len(key) < 2 or bool((key[1:] > key[:-1]).all()):
+            return None  # already in order
+        return np.argsort(key, kind="stable")
+    return np.lexsort((dst, act, src))  # pragma: no cover - more than 2**31 states and actions
+
+
+def compile(G: nx.MultiDiGraph, *, probabilities: bool = True) -> CompiledLTS:
     """Number the states and actions of a world and store it as arrays.
 
     States are numbered in the graph's node order, actions in order of first
@@ -495,10 +530,20 @@ def compile(G: nx.MultiDiGraph) -> CompiledLTS:
     ----------
     G : networkx.MultiDiGraph
         The world.
+    probabilities : bool, default True
+        Whether to read the edge attribute ``prob`` into
+        :attr:`CompiledLTS.prob`. ``False`` skips that pass over the edge
+        data (``prob`` is then ``None``), for callers that never read it.
 
     Returns
     -------
     CompiledLTS
+
+    Raises
+    ------
+    LtsTypeError
+        If ``G`` is not a :class:`networkx.MultiDiGraph`, or ``probabilities``
+        is not a bool.
 
     Examples
     --------
@@ -510,49 +555,68 @@ def compile(G: nx.MultiDiGraph) -> CompiledLTS:
     ([0, 1], [0, 1], [1, 0])
     """
     check_world(G)
+    if not isinstance(probabilities, bool):
+        raise LtsTypeError(f"probabilities must be a bool, got {type(probabilities).__name__}")
+    # Millions of references move into new lists here; the cyclic collector
+    # would rescan the graph's dictionaries as they grow (lts.exploration).
+    collecting = gc.isenabled()
+    gc.disable()
+    try:
+        C, edge_order = _compile(G)
+        if probabilities:
+            C.prob = _edge_probabilities(G, edge_order)
+    finally:
+        if collecting:
+            gc.enable()
+    return C
+
+
+def _compile(G: nx.MultiDiGraph) -> tuple[CompiledLTS, Any]:
+    """The compiled world and the position of each edge of ``G`` in its transition order.
+
+    The position is ``None`` when the edges are already in order.
+    """
     # networkx's adjacency dict-of-dicts-of-dicts (G.succ without its view
     # wrappers), flattened by C-level iteration in the order
     # G.edges(keys=True) yields: by node, then neighbour, then key.
     neighbours = list(G._succ.values())
     states = list(G._succ)
     n = len(states)
-    # Each key dict is walked once for the labels; a second time, for the
-    # keys per (source, target), only when some pair of states has parallel
-    # transitions.
-    labels = list(chain.from_iterable(chain.from_iterable(map(dict.values, neighbours))))
+    keydicts = list(chain.from_iterable(map(dict.values, neighbours)))
+    labels = list(chain.from_iterable(keydicts))
     aidx = {a: j for j, a in enumerate(dict.fromkeys(labels))}
     fanout = np.fromiter(map(len, neighbours), dtype=np.int64, count=n)
-    pairs_st, m = int(fanout.sum()), len(labels)
+    pairs_st, m = len(keydicts), len(labels)
     src = np.repeat(np.arange(n, dtype=np.int32), fanout)
-    dst = _integer_targets(states, neighbours, pairs_st)
+    targets = list(chain.from_iterable(neighbours))
+    dst = _integer_targets(states, targets)
     if dst is None:
         sidx = dict(zip(states, range(n), strict=True))
-        dst = np.fromiter(
-            map(sidx.__getitem__, chain.from_iterable(neighbours)), dtype=np.int32, count=pairs_st
-        )
+        dst = np.fromiter(map(sidx.__getitem__, targets), dtype=np.int32, count=pairs_st)
     if m != pairs_st:  # parallel edges: one (source, target) entry per key
-        keydicts = chain.from_iterable(map(dict.values, neighbours))
         keys_per = np.fromiter(map(len, keydicts), dtype=np.int64, count=pairs_st)
         src, dst = np.repeat(src, keys_per), np.repeat(dst, keys_per)
     act = np.fromiter(map(aidx.__getitem__, labels), dtype=np.int32, count=m)
-    C = CompiledLTS(states, list(aidx), src, act, dst, graph=dict(G.graph))
-    C.prob = _edge_probabilities(G, C, src, act, dst)
-    return C
+    order = _transition_order(src, act, dst, max(n, 1), max(len(aidx), 1))
+    if order is not None:
+        src, act, dst = src[order], act[order], dst[order]
+    C = CompiledLTS(states, list(aidx), src, act, dst, graph=dict(G.graph), presorted=True)
+    return C, order
 
 
-def _edge_probabilities(
-    G: nx.MultiDiGraph, C: CompiledLTS, src: IntArray, act: IntArray, dst: IntArray
-) -> FloatArray | None:
-    """The ``prob`` attribute of the edges (listed in ``G``'s edge order as
-    ``src``/``act``/``dst``) in ``C``'s transition order; ``None`` if no edge has one."""
+def _edge_probabilities(G: nx.MultiDiGraph, order: Any) -> FloatArray | None:
+    """The ``prob`` attribute of the edges in transition order; ``None`` if no edge has one.
+
+    ``order`` lists, for each transition, its position in ``G``'s edge order
+    (``None``: the same order).
+    """
+    datas = chain.from_iterable(
+        map(dict.values, chain.from_iterable(map(dict.values, G._succ.values())))
+    )
+    if not any(map(len, datas)):  # no edge has any attribute
+        return None
     probs = [d.get("prob") for _, _, d in G.edges(data=True)]
     if all(p is None for p in probs):
         return None
     given = np.array([np.nan if p is None else p for p in probs], dtype=np.float64)
-    # A graph holds each triple once, so C's sorted keys are the same set: a search places them.
-    n, k = max(C.n_states, 1), max(C.n_actions, 1)
-    key = (src.astype(np.int64) * k + act) * n + dst
-    ckey = (C.src.astype(np.int64) * k + C.act) * n + C.dst
-    out = np.empty(len(ckey), dtype=np.float64)
-    out[np.searchsorted(ckey, key)] = given
-    return out
+    return given if order is None else given[order]

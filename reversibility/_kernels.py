@@ -15,6 +15,7 @@ the whole world.
 
 from __future__ import annotations
 
+import gc
 import math
 from collections import deque
 from collections.abc import Callable, Collection, Hashable, Iterable
@@ -280,11 +281,24 @@ class Succ:
 
 
 def pair_dict(C: CompiledLTS, values: Iterable[bool]) -> dict[tuple[Any, Any], bool]:
-    """``{(s, a): value}`` over ``C.pairs()``, in that order."""
+    """``{(s, a): value}`` over ``C.pairs()``, in that order.
+
+    The labels are gathered by numpy fancy indexing on object arrays (the
+    label objects themselves, not copies) and the dictionary is filled by
+    C-level iteration with the cyclic collector paused: it would otherwise
+    rescan the growing dictionary on every few thousand new key tuples.
+    """
     ps, pa, _ = C.pairs()
-    st, ac = C.states, C.actions
-    keys = zip(map(st.__getitem__, ps.tolist()), map(ac.__getitem__, pa.tolist()), strict=True)
-    return dict(zip(keys, values, strict=True))
+    collecting = gc.isenabled()
+    gc.disable()
+    try:
+        st = np.fromiter(C.states, dtype=object, count=C.n_states)
+        ac = np.fromiter(C.actions, dtype=object, count=C.n_actions)
+        keys = zip(st[ps].tolist(), ac[pa].tolist(), strict=True)
+        return dict(zip(keys, values, strict=True))
+    finally:
+        if collecting:
+            gc.enable()
 
 
 def answer(G: Any, C: CompiledLTS, values: Any) -> Any:

@@ -243,7 +243,8 @@ def classify(
     )
     if isinstance(G, CompiledLTS):
         return kind.classify(G, d, None)
-    C = lts.compile(lts.check_world(G))
+    # No kind of reverse reads the probabilities: compiling skips that pass.
+    C = lts.compile(lts.check_world(G), probabilities=False)
     return pair_dict(C, kind.classify(C, d, G).tolist())
 
 

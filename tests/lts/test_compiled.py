@@ -188,6 +188,38 @@ class TestCompileFromAdjacency:
         assert C.n_states == 3 and C.n_transitions == 3
         assert sorted(lts.transitions(C.to_graph())) == sorted(lts.transitions(G))
 
+    def test_probabilities_follow_the_transition_order(self) -> None:
+        # The edges are listed out of (src, act, dst) order, so compile reorders them.
+        G = nx.MultiDiGraph()
+        G.add_edge(0, 2, key="b", prob=0.25)
+        G.add_edge(0, 1, key="b", prob=0.75)
+        G.add_edge(0, 1, key="a")
+        G.add_edge(1, 0, key="a", prob=1.0)
+        C = lts.compile(G)
+        assert C.prob is not None
+        got = {
+            (C.states[s], C.actions[a], C.states[t]): p
+            for s, a, t, p in zip(C.src, C.act, C.dst, C.prob.tolist(), strict=True)
+        }
+        assert got[(0, "b", 2)] == 0.25 and got[(0, "b", 1)] == 0.75 and got[(1, "a", 0)] == 1.0
+        assert np.isnan(got[(0, "a", 1)])
+
+    def test_edge_attributes_without_prob_give_no_probabilities(self) -> None:
+        G = nx.MultiDiGraph()
+        G.add_edge(0, 1, key="a", weight=3)
+        assert lts.compile(G).prob is None
+
+    @given(G=worlds(max_transitions=12))
+    def test_without_probabilities_the_arrays_are_the_same(self, G: nx.MultiDiGraph) -> None:
+        C, D = lts.compile(G), lts.compile(G, probabilities=False)
+        assert D.prob is None and C.states == D.states and C.actions == D.actions
+        for name in ("src", "act", "dst", "out_ptr", "in_src", "in_act", "in_ptr"):
+            assert getattr(C, name).tolist() == getattr(D, name).tolist(), name
+
+    def test_probabilities_must_be_a_bool(self) -> None:
+        with pytest.raises(lts.LtsTypeError, match="probabilities must be a bool"):
+            lts.compile(lts.from_transitions([(0, "a", 1)]), probabilities=1)  # type: ignore[arg-type]
+
 
 class TestPairsValue:
     def test_is_computed_once_and_read_only(self) -> None:
