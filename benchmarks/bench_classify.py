@@ -228,13 +228,18 @@ def run_definitions(m: int, *, repeat: int, seed: int) -> None:
 
 
 def clocks(repeat: int, fn: Callable[[], Any]) -> tuple[float, float]:
-    """Best wall-clock and best CPU seconds of ``repeat`` runs of ``fn``."""
+    """Best wall-clock and best CPU seconds of ``repeat`` runs of ``fn``.
+
+    The result is held until the clocks are read, so freeing it (or the
+    previous run's) is not timed: a caller keeps what ``classify`` returns.
+    """
     wall = cpu = float("inf")
     for _ in range(repeat):
         w, c = time.perf_counter(), time.process_time()
-        fn()
+        result = fn()
         wall = min(wall, time.perf_counter() - w)
         cpu = min(cpu, time.process_time() - c)
+        del result
     return wall, cpu
 
 

@@ -11,7 +11,7 @@ plus ``8 (n + 1)`` bytes of offsets, within the ~32 bytes/transition target.
 from __future__ import annotations
 
 import gc
-from collections.abc import Hashable, Sequence
+from collections.abc import Callable, Hashable, Iterable, Sequence
 from itertools import chain
 from typing import Any, NamedTuple
 
@@ -481,21 +481,24 @@ class CompiledLTS:
 
 
 def _all_ints(states: list[Hashable]) -> bool:
-    return all(type(s) is int for s in states)
+    return set(map(type, states)) == {int}  # exactly int: not bool, not a subclass
 
 
-def _integer_targets(states: list[Hashable], targets: list[Hashable]) -> IntArray | None:
+def _integer_targets(
+    states: list[Hashable], targets: Callable[[], Iterable[Hashable]], count: int
+) -> IntArray | None:
     """The target indices when every state is a plain ``int``, on arrays; else ``None``.
 
     Integer states (``.aut`` files, Gymnasium tables, generated worlds) are
     the common case; there a sort replaces one hash lookup per transition,
     whose random memory access dominates the cost of a large world.
+    ``targets()`` iterates over the target labels.
     """
     if not states or not _all_ints(states):
         return None
     try:
         labels = np.fromiter(states, dtype=np.int64, count=len(states))
-        found = np.fromiter(targets, dtype=np.int64, count=len(targets))
+        found = np.fromiter(targets(), dtype=np.int64, count=count)
     except OverflowError:
         return None
     n = len(states)
@@ -503,6 +506,14 @@ def _integer_targets(states: list[Hashable], targets: list[Hashable]) -> IntArra
         return found.astype(np.int32)  # the states are 0..n-1 in order
     order = np.argsort(labels, kind="stable")
     return order[np.searchsorted(labels[order], found)].astype(np.int32)
+
+
+class _Numbering(dict[Hashable, int]):
+    """Numbers keys ``0, 1, ...`` in order of first lookup (``numbering[key]``)."""
+
+    def __missing__(self, key: Hashable) -> int:
+        self[key] = j = len(self)
+        return j
 
 
 def _transition_order(src: IntArray, act: IntArray, dst: IntArray, n: int, k: int) -> Any:
@@ -582,21 +593,24 @@ def _compile(G: nx.MultiDiGraph) -> tuple[CompiledLTS, Any]:
     neighbours = list(G._succ.values())
     states = list(G._succ)
     n = len(states)
-    keydicts = list(chain.from_iterable(map(dict.values, neighbours)))
-    labels = list(chain.from_iterable(keydicts))
-    aidx = {a: j for j, a in enumerate(dict.fromkeys(labels))}
     fanout = np.fromiter(map(len, neighbours), dtype=np.int64, count=n)
-    pairs_st, m = len(keydicts), len(labels)
+    keydicts = list(chain.from_iterable(map(dict.values, neighbours)))
+    pairs_st = len(keydicts)
+    # One pass numbers the actions in order of first appearance and maps
+    # them; lists of labels and targets are never built (nor freed).
+    aidx = _Numbering()
+    act = np.fromiter(map(aidx.__getitem__, chain.from_iterable(keydicts)), dtype=np.int32)
+    m = len(act)
     src = np.repeat(np.arange(n, dtype=np.int32), fanout)
-    targets = list(chain.from_iterable(neighbours))
-    dst = _integer_targets(states, targets)
+    dst = _integer_targets(states, lambda: chain.from_iterable(neighbours), pairs_st)
     if dst is None:
         sidx = dict(zip(states, range(n), strict=True))
-        dst = np.fromiter(map(sidx.__getitem__, targets), dtype=np.int32, count=pairs_st)
+        dst = np.fromiter(
+            map(sidx.__getitem__, chain.from_iterable(neighbours)), dtype=np.int32, count=pairs_st
+        )
     if m != pairs_st:  # parallel edges: one (source, target) entry per key
         keys_per = np.fromiter(map(len, keydicts), dtype=np.int64, count=pairs_st)
         src, dst = np.repeat(src, keys_per), np.repeat(dst, keys_per)
-    act = np.fromiter(map(aidx.__getitem__, labels), dtype=np.int32, count=m)
     order = _transition_order(src, act, dst, max(n, 1), max(len(aidx), 1))
     if order is not None:
         src, act, dst = src[order], act[order], dst[order]
