@@ -498,12 +498,14 @@ def _integer_targets(
         return None
     try:
         labels = np.fromiter(states, dtype=np.int64, count=len(states))
-        found = np.fromiter(targets(), dtype=np.int64, count=count)
     except OverflowError:
         return None
+    # Every target is a state: if the states fit in int32, so do the targets.
+    small = int(labels.min()) >= -_MAX_INDEX - 1 and int(labels.max()) <= _MAX_INDEX
+    found = np.fromiter(targets(), dtype=np.int32 if small else np.int64, count=count)
     n = len(states)
     if labels[0] == 0 and labels[-1] == n - 1 and bool((np.diff(labels) == 1).all()):
-        return found.astype(np.int32)  # the states are 0..n-1 in order
+        return found.astype(np.int32, copy=False)  # the states are 0..n-1 in order
     order = np.argsort(labels, kind="stable")
     return order[np.searchsorted(labels[order], found)].astype(np.int32)
 

@@ -171,7 +171,8 @@ class TestCompileFromAdjacency:
             R.dst.tolist(),
         )
 
-    @pytest.mark.parametrize("big", [12, 2**70])  # sorted into place; beyond int64
+    # 12 is sorted into place; 2**40 is beyond int32; 2**70 beyond int64.
+    @pytest.mark.parametrize("big", [12, 2**40, 2**70])
     def test_integer_states_out_of_order(self, big: int) -> None:
         G = lts.from_transitions([(7, "a", -3), (-3, "b", big), (big, "a", 7)], states=[5])
         C, R = lts.compile(G), _compile_by_edges(G)
