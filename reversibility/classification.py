@@ -267,7 +267,7 @@ def classify(
     if isinstance(G, CompiledLTS):
         return kind.classify(G, d, None)
     # No kind of reverse reads the probabilities: compiling skips that pass.
-    C = lts.compile(lts.check_world(G), probabilities=False)
+    C = lts.compile(lts.check_world(G), probabilities=kind.probabilities)
     return pair_dict(C, kind.classify(C, d, G).tolist())
 
 

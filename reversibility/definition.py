@@ -212,6 +212,9 @@ class Kind:
     tolerances : bool
         Whether ``metric``, ``eps`` and ``eps_prime`` apply; a kind without
         them accepts only the defaults (exact returns, every outcome).
+    probabilities : bool
+        Whether the kind reads the transitions' ``prob`` (so a graph is
+        compiled with them; the others skip that pass over the edge data).
 
     Examples
     --------
@@ -231,6 +234,7 @@ class Kind:
     pairs: tuple[Pair, ...] = PAIRS
     threshold: Literal["none", "required"] = "none"
     tolerances: bool = True
+    probabilities: bool = False
 
 
 @dataclass(frozen=True)

@@ -97,4 +97,5 @@ KIND = Kind(
     pairs=("strong",),
     threshold="required",
     tolerances=False,
+    probabilities=True,
 )
