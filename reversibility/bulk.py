@@ -48,6 +48,7 @@ import numpy as np
 import numpy.typing as npt
 
 from lts.compiled import CompiledLTS
+from lts.errors import LtsTypeError
 from lts.labels import Path
 from lts.metrics import Discrete, Manhattan, WeightedManhattan
 from reversibility.model import ModelBase
@@ -435,6 +436,10 @@ def classify_compiled(
     >>> classify_compiled(C).tolist()
     [True, False, True]
     """
+    if not isinstance(C, CompiledLTS):
+        raise LtsTypeError(
+            f"classify_compiled takes a CompiledLTS (lts.compile(G)), got {type(C).__name__}"
+        )
     if C.n_transitions == 0:
         return np.zeros(0, dtype=bool)
     if _ambiguous_paths(C):

@@ -166,9 +166,7 @@ NO_BAD_VALUES = {
 
 # Public callables known to accept bad values, each with the strict xfail test
 # that fails once they are fixed (and then moves into CASES).
-KNOWN_GAPS: dict[str, str] = {
-    "reversibility.bulk.classify_compiled": "test_gap_classify_compiled_takes_a_graph",
-}
+KNOWN_GAPS: dict[str, str] = {}
 
 # name -> list of (description, call, kind)
 CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
@@ -490,6 +488,9 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
     "reversibility.definition.check_budget": [
         ("a string", lambda: reversibility.definition.check_budget("x"), TYPE),
         ("zero", lambda: reversibility.definition.check_budget(0), VALUE),
+    ],
+    "reversibility.bulk.classify_compiled": [
+        ("a graph", lambda: reversibility.bulk.classify_compiled(G), TYPE),
     ],
     "reversibility.definition.Definition.build": [
         ("a name for the kind", lambda: rv.Definition.build("actions"), TYPE),
@@ -871,12 +872,6 @@ def test_misuse_raises_the_projects_error(
     else:
         assert isinstance(err, ValueError) and not isinstance(err, TypeError), repr(err)
     assert str(err), "the message says what was expected"
-
-
-@pytest.mark.xfail(strict=True, reason="reversibility/bulk.py takes the array world unchecked")
-def test_gap_classify_compiled_takes_a_graph() -> None:
-    with pytest.raises(lts.LtsTypeError):
-        reversibility.bulk.classify_compiled(G)  # type: ignore[arg-type]
 
 
 def test_the_valid_calls_still_work() -> None:
