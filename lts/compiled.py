@@ -111,6 +111,7 @@ class CompiledLTS:
     __slots__ = (
         "_action_index",
         "_backward",
+        "_derived",
         "_pairs",
         "_state_index",
         "act",
@@ -178,6 +179,7 @@ class CompiledLTS:
         self._action_index: dict[Hashable, int] | None = None
         self.prob: FloatArray | None = None
         self._pairs: Pairs | None = None
+        self._derived: dict[str, tuple[Any, Any]] = {}
 
     def _backward_index(self) -> tuple[IntArray, IntArray, npt.NDArray[np.int64]]:
         """``(in_src, in_act, in_ptr)``, computed once."""
@@ -414,6 +416,55 @@ class CompiledLTS:
         acts = self.in_act[lo:hi]
         a, b = np.searchsorted(acts, j, "left"), np.searchsorted(acts, j, "right")
         return self.in_src[lo + a : lo + b]
+
+    def derived(self, name: str, build: Callable[[CompiledLTS], Any]) -> Any:
+        """A value computed once from this world and kept with it.
+
+        For the algorithms' own indices over the arrays (an MDP's checked
+        probabilities, say), so that repeated questions about one world do
+        not rebuild them. The value is rebuilt when :attr:`prob` is
+        replaced, since it may depend on it (replace ``prob`` rather than
+        editing it in place).
+
+        Parameters
+        ----------
+        name : str
+            What the value is; one name per kind of value (a module's
+            qualified name and a word is a good choice).
+        build : callable
+            ``build(C)`` computes the value the first time.
+
+        Returns
+        -------
+        object
+            The value ``build`` gave for this world (and this ``prob``).
+
+        Raises
+        ------
+        LtsTypeError
+            If ``name`` is not a string or ``build`` is not callable.
+
+        Examples
+        --------
+        >>> import lts
+        >>> C = lts.compile(lts.from_transitions([(0, "a", 1)]))
+        >>> calls = []
+        >>> def degree(C):
+        ...     calls.append(1)
+        ...     return C.n_transitions
+        >>> C.derived("demo.degree", degree), C.derived("demo.degree", degree), len(calls)
+        (1, 1, 1)
+        """
+        if not isinstance(name, str):
+            raise LtsTypeError(f"name={name!r} must be a string naming the derived value")
+        if not callable(build):
+            raise LtsTypeError(f"build={build!r} must be a callable: CompiledLTS -> value")
+        cached = self._derived.get(name)
+        if cached is not None and cached[0] is self.prob:
+            return cached[1]
+        value = build(self)
+        self._derived[name] = (self.prob, value)
+        return value
 
     def pairs(self) -> Pairs:
         """The enabled state-action pairs, in transition order, computed once.

@@ -309,7 +309,12 @@ class _Mdp:
 
 
 def _mdp_of(C: CompiledLTS) -> _Mdp:
-    """The MDP of a compiled world, after checking its probabilities."""
+    """The MDP of a compiled world, after checking its probabilities (once per world)."""
+    mdp: _Mdp = C.derived("reversibility.probability.mdp", _build_mdp)
+    return mdp
+
+
+def _build_mdp(C: CompiledLTS) -> _Mdp:
     ps, pa, ptr = C.pairs()
     prob = C.prob
     if prob is None:

@@ -235,3 +235,19 @@ class TestPairsValue:
     def test_an_empty_world_has_no_pairs(self) -> None:
         P = lts.compile(lts.from_transitions([], states=["x"])).pairs()
         assert P.src.tolist() == [] and P.ptr.tolist() == [0]
+
+
+class TestDerivedValues:
+    def test_a_value_is_built_once_and_again_when_prob_is_replaced(self):
+        C = lts.compile(lts.from_transitions([(0, "a", 1), (1, "b", 0)]))
+        built = []
+
+        def build(world: lts.CompiledLTS) -> int:
+            built.append(world.prob)
+            return len(built)
+
+        assert C.derived("test.count", build) == 1
+        assert C.derived("test.count", build) == 1
+        C.prob = np.ones(C.n_transitions)
+        assert C.derived("test.count", build) == 2
+        assert C.derived("test.other", build) == 3

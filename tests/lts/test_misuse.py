@@ -164,6 +164,10 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
         ("unhashable", lambda: C.action_index({}), TYPE),
         ("unknown", lambda: C.action_index("zz"), VALUE),
     ],
+    "lts.compiled.CompiledLTS.derived": [
+        ("a name that is not a string", lambda: C.derived(3, len), TYPE),
+        ("build not callable", lambda: C.derived("x", None), TYPE),
+    ],
     "lts.compiled.CompiledLTS.post": [
         ("float state", lambda: C.post(0.5, 0), TYPE),
         ("bool action", lambda: C.post(0, True), TYPE),
