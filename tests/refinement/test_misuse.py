@@ -15,15 +15,12 @@ with one bad value and names the kind of error expected:
 
 from __future__ import annotations
 
-import inspect
-import types
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from typing import Any
 
 import networkx as nx
 import pytest
 from hypothesis import strategies as st
-from hypothesis.errors import InvalidArgument
 
 import lts
 import refinement
@@ -35,6 +32,13 @@ import refinement.strategies
 from refinement import Composite, Projection, RefinedModel, Refinement
 from refinement.strategies import Expectation
 from reversibility import ReversibilityModel
+from tests.misuse import (
+    assert_every_callable_has_a_case,
+    assert_exempt_take_no_parameters,
+    assert_misuse,
+    case_params,
+    public_callables,
+)
 
 MODULES = [
     refinement,
@@ -223,72 +227,27 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
 }
 
 
-def _public_callables() -> Iterator[tuple[str, Any]]:
-    """Every public callable of refinement, named where it is defined, with class methods."""
-    seen: set[str] = set()
-    for module in MODULES:
-        for name in module.__all__:
-            obj = getattr(module, name)
-            if isinstance(obj, types.ModuleType) or not callable(obj):
-                continue
-            if inspect.isclass(obj) and issubclass(obj, BaseException):
-                continue  # the errors themselves
-            if inspect.isclass(obj) or inspect.isfunction(obj):
-                key = f"{obj.__module__}.{obj.__qualname__}"
-            else:
-                key = f"{module.__name__}.{name}"
-            if key in seen:
-                continue
-            seen.add(key)
-            yield key, obj
-            if inspect.isclass(obj):
-                for attr, value in vars(obj).items():
-                    if attr.startswith("_"):
-                        continue
-                    if isinstance(value, types.FunctionType | classmethod | staticmethod):
-                        yield f"{key}.{attr}", value
-
-
 def test_every_public_callable_has_a_case() -> None:
-    names = dict(_public_callables())
-    missing = sorted(set(names) - set(CASES) - set(NO_BAD_VALUES) - set(KNOWN_GAPS))
-    assert not missing, f"public callables of refinement without a misuse case: {missing}"
-    assert all(CASES.values()), "every entry of CASES holds a case"
-    assert all(test in globals() for test in KNOWN_GAPS.values())
-    stale = sorted((set(CASES) | set(NO_BAD_VALUES) | set(KNOWN_GAPS)) - set(names))
-    assert not stale, f"cases for names that are not public callables of refinement: {stale}"
+    assert_every_callable_has_a_case(
+        dict(public_callables(MODULES)),
+        CASES,
+        NO_BAD_VALUES,
+        KNOWN_GAPS,
+        globals(),
+        package="refinement",
+    )
 
 
 def test_the_exempt_ones_take_no_bad_values() -> None:
-    names = dict(_public_callables())
-    for key, reason in NO_BAD_VALUES.items():
-        if reason == "takes no parameters":
-            obj = names[key]
-            params = [p for p in inspect.signature(obj).parameters if p != "self"]
-            assert params == [], (key, params)
+    assert_exempt_take_no_parameters(dict(public_callables(MODULES)), NO_BAD_VALUES)
 
 
-ALL_CASES = [
-    pytest.param(call, kind, id=f"{name}: {what}")
-    for name, cases in CASES.items()
-    for what, call, kind in cases
-]
+ALL_CASES = case_params(CASES)
 
 
 @pytest.mark.parametrize(("call", "kind"), ALL_CASES)
 def test_misuse_raises_the_projects_error(call: Callable[[], Any], kind: str) -> None:
-    if kind == HYPOTHESIS:
-        with pytest.raises(InvalidArgument):
-            call()
-        return
-    with pytest.raises(lts.ReversibilityError) as info:
-        call()
-    err = info.value
-    if kind == TYPE:
-        assert isinstance(err, TypeError), repr(err)
-    else:
-        assert isinstance(err, ValueError) and not isinstance(err, TypeError), repr(err)
-    assert str(err), "the message says what was expected"
+    assert_misuse(call, kind, None)
 
 
 def test_the_valid_calls_still_work() -> None:

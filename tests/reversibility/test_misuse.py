@@ -15,16 +15,13 @@ from __future__ import annotations
 
 import argparse
 import functools
-import inspect
 import math
-import types
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from typing import Any
 
 import networkx as nx
 import pytest
 from hypothesis import strategies as st
-from hypothesis.errors import InvalidArgument
 
 import lts
 import reversibility as rv
@@ -52,6 +49,13 @@ from reversibility import Reversibility, ReversibilityLearner, ReversibilityMode
 from reversibility.empirical import NearestIndex
 from reversibility.examples import LavaGrid, TextBuffer
 from reversibility.kinds import KINDS
+from tests.misuse import (
+    assert_every_callable_has_a_case,
+    assert_exempt_take_no_parameters,
+    assert_misuse,
+    case_params,
+    public_callables,
+)
 
 gym = pytest.importorskip("gymnasium")
 
@@ -136,9 +140,6 @@ NO_BAD_VALUES = {
     "reversibility.reversals.ConformantResult": "the record conformant_reversal() returns",
     "reversibility.definition.Definition": "a frozen record; Definition.build validates it",
     "reversibility.definition.Kind": "the registry's record, built once per kind by the library",
-    "reversibility.definition.Hold": "a typing.Literal alias",
-    "reversibility.definition.Pair": "a typing.Literal alias",
-    "reversibility.holding.Metric": "a typing alias of the metric callables",
     "reversibility.model.ModelBase": "takes no parameters",
     "reversibility.model.ModelBase.reverses_for": "abstract (NotImplementedError by convention)",
     "reversibility.model.ModelBase.explicit": "takes no parameters",
@@ -803,56 +804,22 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
 }
 
 
-def _public_callables() -> Iterator[tuple[str, Any]]:
-    """Every public callable of reversibility, named where it is defined, with class methods."""
-    seen: set[str] = set()
-    for module in MODULES:
-        for name in module.__all__:
-            obj = getattr(module, name)
-            if isinstance(obj, types.ModuleType) or not callable(obj):
-                continue
-            if inspect.isclass(obj) and issubclass(obj, BaseException):
-                continue  # the errors themselves
-            if inspect.isclass(obj) or inspect.isfunction(obj):
-                key = f"{obj.__module__}.{obj.__qualname__}"
-            else:  # an instance or an alias
-                key = f"{module.__name__}.{name}"
-            if key in seen:
-                continue
-            seen.add(key)
-            yield key, obj
-            if inspect.isclass(obj):
-                for attr, value in vars(obj).items():
-                    if attr.startswith("_"):
-                        continue
-                    if isinstance(value, types.FunctionType | classmethod | staticmethod):
-                        yield f"{key}.{attr}", value
-
-
 def test_every_public_callable_has_a_case() -> None:
-    names = dict(_public_callables())
-    missing = sorted(set(names) - set(CASES) - set(NO_BAD_VALUES) - set(KNOWN_GAPS))
-    assert not missing, f"public callables of reversibility without a misuse case: {missing}"
-    assert all(CASES.values()), "every entry of CASES holds a case"
-    assert all(test in globals() for test in KNOWN_GAPS.values())
-    stale = sorted((set(CASES) | set(NO_BAD_VALUES) | set(KNOWN_GAPS)) - set(names))
-    assert not stale, f"cases for names that are not public callables of reversibility: {stale}"
+    assert_every_callable_has_a_case(
+        dict(public_callables(MODULES)),
+        CASES,
+        NO_BAD_VALUES,
+        KNOWN_GAPS,
+        globals(),
+        package="reversibility",
+    )
 
 
 def test_the_exempt_ones_take_no_bad_values() -> None:
-    names = dict(_public_callables())
-    for key, reason in NO_BAD_VALUES.items():
-        if reason == "takes no parameters":
-            obj = names[key]
-            params = [p for p in inspect.signature(obj).parameters if p != "self"]
-            assert params == [], (key, params)
+    assert_exempt_take_no_parameters(dict(public_callables(MODULES)), NO_BAD_VALUES)
 
 
-ALL_CASES = [
-    pytest.param(call, kind, id=f"{name}: {what}")
-    for name, cases in CASES.items()
-    for what, call, kind in cases
-]
+ALL_CASES = case_params(CASES)
 
 
 @pytest.mark.parametrize(("call", "kind"), ALL_CASES)
@@ -860,18 +827,7 @@ def test_misuse_raises_the_projects_error(
     call: Callable[[], Any], kind: str, tmp_path: Any, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.chdir(tmp_path)  # a call that wrongly succeeds writes nothing into the tree
-    if kind == HYPOTHESIS:
-        with pytest.raises(InvalidArgument):
-            call()
-        return
-    with pytest.raises(lts.ReversibilityError) as info:
-        call()
-    err = info.value
-    if kind == TYPE:
-        assert isinstance(err, TypeError), repr(err)
-    else:
-        assert isinstance(err, ValueError) and not isinstance(err, TypeError), repr(err)
-    assert str(err), "the message says what was expected"
+    assert_misuse(call, kind, None)
 
 
 def test_the_valid_calls_still_work() -> None:

@@ -16,12 +16,10 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import inspect
 import math
 import pkgutil
 import types
-import typing
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -32,7 +30,6 @@ from hypothesis import strategies as st
 
 import reversibility_cli
 import robot
-from lts.errors import ReversibilityError
 from robot import (
     arenas,
     configuration,
@@ -74,6 +71,13 @@ from robot.sweep import (
     run_key,
     run_sweep,
     summarize,
+)
+from tests.misuse import (
+    assert_every_callable_has_a_case,
+    assert_exempt_take_no_parameters,
+    assert_misuse,
+    case_params,
+    public_callables,
 )
 
 TYPE, VALUE, PROTOCOL = "type", "value", "protocol"
@@ -775,61 +779,22 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
 }
 
 
-def _alias(obj: Any) -> bool:
-    """A type alias (``Action = tuple[int, int]``, a ``Literal``): nothing to call."""
-    return isinstance(obj, types.GenericAlias) or typing.get_origin(obj) is not None
-
-
-def _public_callables() -> Iterator[tuple[str, Any]]:
-    """Every public callable, named where it is defined, with class methods."""
-    seen: set[str] = set()
-    for module in MODULES:
-        for name in getattr(module, "__all__", ()):
-            obj = getattr(module, name)
-            if isinstance(obj, types.ModuleType) or not callable(obj) or _alias(obj):
-                continue
-            if inspect.isclass(obj) and issubclass(obj, BaseException):
-                continue  # the errors themselves
-            if inspect.isclass(obj) or inspect.isfunction(obj):
-                key = f"{obj.__module__}.{obj.__qualname__}"
-            else:
-                key = f"{module.__name__}.{name}"
-            if key in seen:
-                continue
-            seen.add(key)
-            yield key, obj
-            if inspect.isclass(obj):
-                for attr, value in vars(obj).items():
-                    if attr.startswith("_"):
-                        continue
-                    if isinstance(value, types.FunctionType | classmethod | staticmethod):
-                        yield f"{key}.{attr}", value
-
-
 def test_every_public_callable_has_a_case() -> None:
-    names = dict(_public_callables())
-    missing = sorted(set(names) - set(CASES) - set(NO_BAD_VALUES) - set(KNOWN_GAPS))
-    assert not missing, f"public callables without a misuse case: {missing}"
-    assert all(CASES.values()), "every entry of CASES holds a case"
-    assert all(test in globals() for test in KNOWN_GAPS.values())
-    stale = sorted((set(CASES) | set(NO_BAD_VALUES) | set(KNOWN_GAPS)) - set(names))
-    assert not stale, f"cases for names that are not public callables: {stale}"
+    assert_every_callable_has_a_case(
+        dict(public_callables(MODULES)),
+        CASES,
+        NO_BAD_VALUES,
+        KNOWN_GAPS,
+        globals(),
+        package="robot",
+    )
 
 
 def test_the_exempt_ones_take_no_bad_values() -> None:
-    names = dict(_public_callables())
-    for key, reason in NO_BAD_VALUES.items():
-        if reason == "takes no parameters":
-            obj = names[key]
-            params = [p for p in inspect.signature(obj).parameters if p != "self"]
-            assert params == [], (key, params)
+    assert_exempt_take_no_parameters(dict(public_callables(MODULES)), NO_BAD_VALUES)
 
 
-ALL_CASES = [
-    pytest.param(call, kind, id=f"{name}: {what}")
-    for name, cases in CASES.items()
-    for what, call, kind in cases
-]
+ALL_CASES = case_params(CASES)
 
 
 @pytest.mark.parametrize(("call", "kind"), ALL_CASES)
@@ -837,16 +802,7 @@ def test_misuse_raises_the_projects_error(
     call: Callable[[], Any], kind: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.chdir(tmp_path)  # nothing a case might write lands in the worktree
-    with pytest.raises(ReversibilityError) as info:
-        call()
-    err = info.value
-    if kind == TYPE:
-        assert isinstance(err, TypeError), repr(err)
-    elif kind == VALUE:
-        assert isinstance(err, ValueError) and not isinstance(err, TypeError), repr(err)
-    else:
-        assert isinstance(err, ProtocolError), repr(err)
-    assert str(err), "the message says what was expected"
+    assert_misuse(call, kind, {PROTOCOL: ProtocolError})
 
 
 def test_the_cli_parser_is_an_argparse_parser() -> None:
