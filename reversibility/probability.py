@@ -41,7 +41,7 @@ from scipy.sparse.csgraph import breadth_first_order, connected_components
 from scipy.sparse.linalg import splu, spsolve
 
 import lts
-from lts._validate import require_hashable
+from lts._validate import require_hashable, require_state
 from lts.compiled import CompiledLTS
 from reversibility.errors import (
     ConvergenceError,
@@ -1384,9 +1384,7 @@ def pair_return_probability(
     if isinstance(G, CompiledLTS):
         C = G
     else:
-        lts.check_world(G)
-        if not _is_state_of_graph(G, s):
-            raise lts.LtsError(f"state {s!r} is not a state of the world")
+        require_state(lts.check_world(G), s)
         reach = nx.descendants(G, s) | {s}
         C = lts.compile(G if len(reach) == G.number_of_nodes() else G.subgraph(reach).copy())
     i = C.state_index(s)
@@ -1408,13 +1406,6 @@ def pair_return_probability(
         return 0.0
     prob = np.asarray(C.prob, dtype=np.float64)  # return_probability checked it
     return min(max(float(np.dot(prob[here], r)), _ABOVE_ZERO), _BELOW_ONE)
-
-
-def _is_state_of_graph(G: nx.MultiDiGraph, s: Any) -> bool:
-    try:
-        return s in G
-    except TypeError:
-        return False
 
 
 def _batched_within(sub: _Mdp, targets: IndexArray, k: int) -> FloatArray:
