@@ -30,11 +30,13 @@ import argparse
 import time
 from collections.abc import Callable, Iterable
 from typing import Any
+from unittest import mock
 
 import networkx as nx
 import numpy as np
 
 import lts
+import lts.compiled
 import reversibility as rv
 from lts.metrics import manhattan
 
@@ -264,13 +266,27 @@ def run_graph(m: int, *, repeat: int, seed: int) -> None:
     Cg = lts.compile(G)
     c_wall, c_cpu = clocks(repeat, lambda: rv.classify(Cg))
     assert rv.classify(Cg).tolist() == list(rv.classify(G).values())
+    built = lts.compiled.walk is not None
     print(
         f"{G.number_of_edges():>9} edges networkx: bare pass {b_wall * 1e3:7.1f} ms "
         f"(cpu {b_cpu * 1e3:7.1f}) | compile {k_wall * 1e3:7.1f} ms ({k_wall / b_wall:4.2f}x, "
         f"cpu {k_cpu / b_cpu:4.2f}x) | classify(G) {g_wall * 1e3:7.1f} ms "
         f"ratio {g_wall / b_wall:4.2f}x (cpu {g_cpu / b_cpu:4.2f}x; target <= 2) | "
-        f"classify(C) {c_wall * 1e3:6.1f} ms (cpu {c_cpu * 1e3:6.1f}; target <= 200)"
+        f"classify(C) {c_wall * 1e3:6.1f} ms (cpu {c_cpu * 1e3:6.1f}; target <= 200) | "
+        f"lts._adjacency {'built' if built else 'NOT built: pure Python'}"
     )
+    if built:  # the same calls as an install without the extension makes them
+        with (
+            mock.patch.object(lts.compiled, "walk", None),
+            mock.patch.object(lts.compiled, "label_pairs", None),
+        ):
+            p_wall, _ = clocks(repeat, lambda: lts.compile(G))
+            q_wall, q_cpu = clocks(repeat, lambda: rv.classify(G))
+        print(
+            f"{'':>9} without lts._adjacency (pure Python): compile {p_wall * 1e3:7.1f} ms "
+            f"({p_wall / b_wall:4.2f}x) | classify(G) {q_wall * 1e3:7.1f} ms "
+            f"ratio {q_wall / b_wall:4.2f}x (cpu {q_cpu / b_cpu:4.2f}x)"
+        )
 
 
 def main() -> None:

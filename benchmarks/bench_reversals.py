@@ -33,7 +33,6 @@ import numpy as np
 
 import reversibility as rv
 from lts.compiled import CompiledLTS
-from reversibility._kernels import pair_dict
 
 
 def rooms_world(
@@ -107,7 +106,7 @@ def bench_sequences(m: int, sample: int, seed: int) -> None:
     C = rooms_world(m, room=100, actions=5, branching=1, door_rate=0.05, seed=seed)
     print(f"sequences, hold=weak: {C.n_states} states, {C.n_transitions} transitions")
     t_mask, mask = timed(lambda: rv.classify(C, reverses="sequences", hold="weak"), repeat=3)
-    t_keys, result = timed(lambda: pair_dict(C, mask.tolist()), repeat=1)
+    t_keys, result = timed(lambda: C.pair_dict(mask), repeat=1)
     t_dict = t_mask + t_keys
     print(f"  {mask.mean():.0%} of the {len(mask)} pairs are reversible")
     print(f"  ours, rv.classify(compiled world, reverses='sequences'): {t_mask:8.3f} s")
@@ -179,7 +178,7 @@ def bench_strategies(m: int, sample: int, seed: int, *, grid: int = 0) -> None:
     sources = rng.choice(n_sources, size=min(sample, n_sources), replace=False).tolist()
     for hold in ("weak", "strong", "strong-cyclic"):
         t_ours, mask = timed(lambda hold=hold: rv.classify(C, reverses="strategies", hold=hold))
-        result = pair_dict(C, mask.tolist())
+        result = C.pair_dict(mask)
         t0 = time.perf_counter()
         for s in sources:
             win = naive_winning(succ, s, hold)

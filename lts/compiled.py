@@ -23,6 +23,11 @@ from lts._validate import require_count, require_hashable, require_index, requir
 from lts.core import check_world
 from lts.errors import LtsError, LtsTypeError
 
+try:  # the compiled walk (setup.py); without it the same results come from Python
+    from lts._adjacency import label_pairs, walk
+except ImportError:  # pragma: no cover - an install without a C compiler
+    label_pairs = walk = None  # type: ignore[assignment]
+
 __all__ = ["CompiledLTS", "Pairs", "compile"]
 
 IntArray = npt.NDArray[np.int32]
@@ -501,6 +506,70 @@ class CompiledLTS:
             self._pairs = Pairs(ps, pa, ptr)
         return self._pairs
 
+    def pair_dict(self, values: npt.ArrayLike) -> dict[tuple[Hashable, Hashable], bool]:
+        """``{(state, action): value}`` over :meth:`pairs`, keyed by labels.
+
+        The form :func:`reversibility.classify` answers a networkx world in:
+        a bool per enabled pair, in pair order.
+
+        Parameters
+        ----------
+        values : array_like of bool
+            One truth value per pair of :meth:`pairs`, in that order.
+
+        Returns
+        -------
+        dict
+            ``(states[src[k]], actions[act[k]]) -> bool(values[k])``, in pair
+            order.
+
+        Raises
+        ------
+        LtsTypeError
+            If ``values`` are not bools (numbers are refused rather than
+            read as truth values).
+        LtsError
+            If ``values`` is not one-dimensional with one value per pair.
+
+        Examples
+        --------
+        >>> import lts
+        >>> C = lts.compile(lts.from_transitions([(0, "a", 1), (0, "a", 0), (1, "b", 0)]))
+        >>> C.pair_dict([True, False])
+        {(0, 'a'): True, (1, 'b'): False}
+        """
+        ps, pa, _ = self.pairs()
+        truth = np.asarray(values)
+        if truth.dtype != np.bool_ and not (truth.size == 0 and truth.dtype == np.float64):
+            raise LtsTypeError(f"pair_dict needs bool values, got an array of {truth.dtype}")
+        if truth.ndim != 1 or len(truth) != len(ps):
+            raise LtsError(
+                f"pair_dict needs one value per pair: shape ({len(ps)},), got {truth.shape}"
+            )
+        truth = truth.astype(bool, copy=False)
+        # Millions of key tuples: the cyclic collector would rescan the
+        # growing dictionary every few thousand of them.
+        collecting = gc.isenabled()
+        gc.disable()
+        try:
+            if label_pairs is not None:
+                return label_pairs(
+                    tuple(self.states),
+                    tuple(self.actions),
+                    ps.astype(np.intp),
+                    pa.astype(np.intp),
+                    truth.view(np.uint8),
+                )
+            # Labels gathered by fancy indexing on object arrays (the label
+            # objects themselves), the dictionary filled by C-level iteration.
+            st = np.fromiter(self.states, dtype=object, count=self.n_states)
+            ac = np.fromiter(self.actions, dtype=object, count=self.n_actions)
+            keys = zip(st[ps].tolist(), ac[pa].tolist(), strict=True)
+            return dict(zip(keys, truth.tolist(), strict=True))
+        finally:
+            if collecting:
+                gc.enable()
+
     def to_graph(self) -> nx.MultiDiGraph:
         """Convert back to a world on :class:`networkx.MultiDiGraph`.
 
@@ -640,14 +709,53 @@ def _compile(G: nx.MultiDiGraph) -> tuple[CompiledLTS, Any]:
 
     The position is ``None`` when the edges are already in order.
     """
+    states = list(G._succ)
+    flat = _walk_compiled(G, states) if walk is not None else None
+    src, act, dst, actions = flat if flat is not None else _walk_python(G, states)
+    n = len(states)
+    order = _transition_order(src, act, dst, max(n, 1), max(len(actions), 1))
+    if order is not None:
+        src, act, dst = src[order], act[order], dst[order]
+    C = CompiledLTS(states, actions, src, act, dst, graph=dict(G.graph), presorted=True)
+    return C, order
+
+
+def _walk_compiled(
+    G: nx.MultiDiGraph, states: list[Hashable]
+) -> tuple[IntArray, IntArray, IntArray, list[Hashable]] | None:
+    """``(src, act, dst, actions)`` of ``G``'s edges in edge order, by the C walk.
+
+    ``None`` if some mapping of the adjacency is not exactly a dict.
+    """
+    n = len(states)
+    if n > _MAX_INDEX:  # pragma: no cover - more than 2**31 states
+        return None
+    # A target is its own index when the states are the ints 0..n-1 in order.
+    identity = bool(states) and _all_ints(states) and states == list(range(n))
+    index = None if identity else dict(zip(states, range(n), strict=True))
+    numbering: dict[Hashable, int] = {}
+    flat = walk(G._succ, index, numbering)
+    if flat is None:
+        return None
+    src, act, dst = (np.frombuffer(b, dtype=np.int32) for b in flat)
+    return src, act, dst, list(numbering)
+
+
+def _walk_python(
+    G: nx.MultiDiGraph, states: list[Hashable]
+) -> tuple[IntArray, IntArray, IntArray, list[Hashable]]:
+    """``(src, act, dst, actions)`` of ``G``'s edges in edge order, by C-level iteration.
+
+    The same result as :func:`_walk_compiled`, for an install without the
+    compiled module and for adjacencies of other mapping types.
+    """
     # networkx's adjacency dict-of-dicts-of-dicts (G.succ without its view
     # wrappers), flattened by C-level iteration in the order
     # G.edges(keys=True) yields: by node, then neighbour, then key.
     neighbours = list(G._succ.values())
-    states = list(G._succ)
     n = len(states)
     fanout = np.fromiter(map(len, neighbours), dtype=np.int64, count=n)
-    keydicts = list(chain.from_iterable(map(dict.values, neighbours)))
+    keydicts = list(chain.from_iterable(map(_values, neighbours)))
     pairs_st = len(keydicts)
     # One pass numbers the actions in order of first appearance and maps
     # them; lists of labels and targets are never built (nor freed).
@@ -664,11 +772,12 @@ def _compile(G: nx.MultiDiGraph) -> tuple[CompiledLTS, Any]:
     if m != pairs_st:  # parallel edges: one (source, target) entry per key
         keys_per = np.fromiter(map(len, keydicts), dtype=np.int64, count=pairs_st)
         src, dst = np.repeat(src, keys_per), np.repeat(dst, keys_per)
-    order = _transition_order(src, act, dst, max(n, 1), max(len(aidx), 1))
-    if order is not None:
-        src, act, dst = src[order], act[order], dst[order]
-    C = CompiledLTS(states, list(aidx), src, act, dst, graph=dict(G.graph), presorted=True)
-    return C, order
+    return src, act, dst, list(aidx)
+
+
+def _values(mapping: Any) -> Iterable[Any]:
+    """``mapping.values()``, without a method lookup for a plain dict."""
+    return dict.values(mapping) if type(mapping) is dict else mapping.values()
 
 
 def _edge_probabilities(G: nx.MultiDiGraph, order: Any) -> FloatArray | None:

@@ -15,7 +15,6 @@ the whole world.
 
 from __future__ import annotations
 
-import gc
 import math
 from collections import deque
 from collections.abc import Callable, Collection, Hashable, Iterable
@@ -41,7 +40,6 @@ __all__ = [
     "coreachable_world",
     "is_discrete",
     "outcome_groups",
-    "pair_dict",
     "pair_outcomes",
     "reach_mask",
     "reachable_world",
@@ -274,32 +272,11 @@ class Succ:
 # --------------------------------------------------------------------------- answers
 
 
-def pair_dict(C: CompiledLTS, values: Iterable[bool]) -> dict[tuple[Any, Any], bool]:
-    """``{(s, a): value}`` over ``C.pairs()``, in that order.
-
-    The labels are gathered by numpy fancy indexing on object arrays (the
-    label objects themselves, not copies) and the dictionary is filled by
-    C-level iteration with the cyclic collector paused: it would otherwise
-    rescan the growing dictionary on every few thousand new key tuples.
-    """
-    ps, pa, _ = C.pairs()
-    collecting = gc.isenabled()
-    gc.disable()
-    try:
-        st = np.fromiter(C.states, dtype=object, count=C.n_states)
-        ac = np.fromiter(C.actions, dtype=object, count=C.n_actions)
-        keys = zip(st[ps].tolist(), ac[pa].tolist(), strict=True)
-        return dict(zip(keys, values, strict=True))
-    finally:
-        if collecting:
-            gc.enable()
-
-
 def answer(G: Any, C: CompiledLTS, values: Any) -> Any:
     """A bool array for a compiled world, else ``{(s, a): bool}`` (as ``classify``)."""
     if isinstance(G, CompiledLTS):
         return np.asarray(values, dtype=bool).reshape(-1)
-    return pair_dict(C, np.asarray(values, dtype=bool).tolist())
+    return C.pair_dict(values)
 
 
 def verdict(groups: list[list[int]], wins: Callable[[int], Any], hold: str, pair: str) -> bool:

@@ -18,7 +18,6 @@ import numpy.typing as npt
 
 import lts
 from lts.compiled import CompiledLTS
-from reversibility._kernels import pair_dict
 from reversibility.errors import check_metric
 from reversibility.holding import Metric
 from reversibility.kinds import define
@@ -268,7 +267,7 @@ def classify(
         return kind.classify(G, d, None)
     # No kind of reverse reads the probabilities: compiling skips that pass.
     C = lts.compile(lts.check_world(G), probabilities=kind.probabilities)
-    return pair_dict(C, kind.classify(C, d, G).tolist())
+    return C.pair_dict(kind.classify(C, d, G))
 
 
 def is_reversible(

@@ -179,6 +179,14 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
         ("state out of range", lambda: C.post(9, 0), VALUE),
         ("negative state", lambda: C.post(-1, 0), VALUE),
     ],
+    "lts.compiled.CompiledLTS.pair_dict": [
+        ("ints for bools", lambda: C.pair_dict([1, 0]), TYPE),
+        ("strings", lambda: C.pair_dict(["yes", "no"]), TYPE),
+        ("None", lambda: C.pair_dict(None), TYPE),
+        ("too few", lambda: C.pair_dict([True]), VALUE),
+        ("2-D", lambda: C.pair_dict([[True], [False]]), VALUE),
+        ("a scalar", lambda: C.pair_dict(True), VALUE),
+    ],
     "lts.compiled.CompiledLTS.pre": [
         ("float state", lambda: C.pre(0.5, 0), TYPE),
         ("action out of range", lambda: C.pre(0, 7), VALUE),
