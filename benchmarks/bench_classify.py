@@ -287,6 +287,18 @@ def run_graph(m: int, *, repeat: int, seed: int) -> None:
             f"({p_wall / b_wall:4.2f}x) | classify(G) {q_wall * 1e3:7.1f} ms "
             f"ratio {q_wall / b_wall:4.2f}x (cpu {q_cpu / b_cpu:4.2f}x)"
         )
+    # lts.compile(G) on the same world with a probability on every edge (an
+    # MDP, as lts.from_gymnasium makes): it reads each edge's data too.
+    for _, _, attrs in G.edges(data=True):
+        attrs["prob"] = 0.5
+    m_wall, _ = clocks(repeat, lambda: lts.compile(G))
+    ratio = m_wall / b_wall
+    line = f"{'':>9} with prob on every edge: compile {m_wall * 1e3:7.1f} ms ({ratio:4.2f}x)"
+    if built:
+        with mock.patch.object(lts.compiled, "walk", None):
+            n_wall, _ = clocks(repeat, lambda: lts.compile(G))
+        line += f" | without lts._adjacency {n_wall * 1e3:7.1f} ms ({n_wall / b_wall:4.2f}x)"
+    print(line)
 
 
 def main() -> None:

@@ -2,10 +2,13 @@
  * lts._adjacency: the two passes over millions of Python objects that the
  * interpreter cannot make fast, compiled.
  *
- * walk(succ, index, numbering)
+ * walk(succ, index, numbering, attribute=None)
  *     Flattens networkx's adjacency dict-of-dicts-of-dicts (``G._succ``) into
  *     three int32 arrays (as bytes): source index, action number and target
  *     index of every edge, in the order ``G.edges(keys=True)`` yields them.
+ *     With ``attribute`` (a str), a fourth item: the list of
+ *     ``data.get(attribute)`` of every edge in the same order, or None when
+ *     no edge has a value other than None.
  *     ``index`` maps a state label to its index, or is None when the states
  *     are exactly the ints 0..n-1 in node order (a target is then its own
  *     index). ``numbering`` maps action labels to numbers and is extended in
@@ -112,10 +115,14 @@ static long target_index(PyObject *index, PyObject *target, Py_ssize_t n)
 
 static PyObject *walk(PyObject *module, PyObject *args)
 {
-    PyObject *succ, *index, *numbering;
-    if (!PyArg_ParseTuple(args, "O!OO!:walk", &PyDict_Type, &succ, &index, &PyDict_Type,
-                          &numbering))
+    PyObject *succ, *index, *numbering, *attribute = Py_None;
+    if (!PyArg_ParseTuple(args, "O!OO!|O:walk", &PyDict_Type, &succ, &index, &PyDict_Type,
+                          &numbering, &attribute))
         return NULL;
+    if (attribute != Py_None && !PyUnicode_CheckExact(attribute)) {
+        PyErr_SetString(PyExc_TypeError, "attribute must be a str or None");
+        return NULL;
+    }
     if (index != Py_None && !PyDict_Check(index)) {
         PyErr_SetString(PyExc_TypeError, "index must be a dict or None");
         return NULL;
@@ -128,6 +135,10 @@ static PyObject *walk(PyObject *module, PyObject *args)
         return NULL;
     }
     ints src = {0}, act = {0}, dst = {0};
+    PyObject *values = NULL; /* data.get(attribute) per edge, when asked */
+    int found_value = 0;
+    if (attribute != Py_None && (values = PyList_New(0)) == NULL)
+        return NULL;
     PyObject *targets[CHUNK], *keydicts[CHUNK];
     Py_ssize_t held = 0; /* references held in targets/keydicts */
     PyObject *result = NULL;
@@ -176,6 +187,28 @@ static PyObject *walk(PyObject *module, PyObject *args)
                         Py_DECREF(neighbours);
                         goto error;
                     }
+                    if (values != NULL) {
+                        if (!PyDict_CheckExact(data)) {
+                            Py_DECREF(neighbours);
+                            goto not_dicts;
+                        }
+                        PyObject *value = Py_None;
+                        if (PyDict_GET_SIZE(data)) {
+                            value = PyDict_GetItemWithError(data, attribute);
+                            if (value == NULL) {
+                                if (PyErr_Occurred()) {
+                                    Py_DECREF(neighbours);
+                                    goto error;
+                                }
+                                value = Py_None;
+                            }
+                        }
+                        found_value |= value != Py_None;
+                        if (PyList_Append(values, value) < 0) {
+                            Py_DECREF(neighbours);
+                            goto error;
+                        }
+                    }
                 }
             }
             for (Py_ssize_t q = 0; q < held; q++) {
@@ -190,7 +223,8 @@ static PyObject *walk(PyObject *module, PyObject *args)
     {
         PyObject *s = ints_bytes(&src), *a = ints_bytes(&act), *d = ints_bytes(&dst);
         if (s && a && d)
-            result = PyTuple_Pack(3, s, a, d);
+            result = values == NULL ? PyTuple_Pack(3, s, a, d)
+                                    : PyTuple_Pack(4, s, a, d, found_value ? values : Py_None);
         Py_XDECREF(s);
         Py_XDECREF(a);
         Py_XDECREF(d);
@@ -206,6 +240,7 @@ done:
         Py_DECREF(targets[q]);
         Py_DECREF(keydicts[q]);
     }
+    Py_XDECREF(values);
     PyMem_Free(src.data);
     PyMem_Free(act.data);
     PyMem_Free(dst.data);
@@ -265,7 +300,7 @@ done:
 
 static PyMethodDef methods[] = {
     {"walk", walk, METH_VARARGS,
-     "walk(succ, index, numbering) -> (src, act, dst) as int32 bytes, or None"},
+     "walk(succ, index, numbering, attribute=None) -> (src, act, dst[, values]) or None"},
     {"label_pairs", label_pairs, METH_VARARGS,
      "label_pairs(states, actions, ps, pa, values) -> {(state, action): value}"},
     {NULL, NULL, 0, NULL},

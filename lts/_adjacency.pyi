@@ -3,8 +3,12 @@ from collections.abc import Hashable
 from typing import Any
 
 def walk(
-    succ: dict[Any, Any], index: dict[Hashable, int] | None, numbering: dict[Hashable, int], /
-) -> tuple[bytes, bytes, bytes] | None: ...
+    succ: dict[Any, Any],
+    index: dict[Hashable, int] | None,
+    numbering: dict[Hashable, int],
+    attribute: str | None = None,
+    /,
+) -> tuple[Any, ...] | None: ...
 def label_pairs(
     states: tuple[Hashable, ...],
     actions: tuple[Hashable, ...],

@@ -695,37 +695,39 @@ def compile(G: nx.MultiDiGraph, *, probabilities: bool = True) -> CompiledLTS:
     collecting = gc.isenabled()
     gc.disable()
     try:
-        C, edge_order = _compile(G)
-        if probabilities:
-            C.prob = _edge_probabilities(G, edge_order)
+        return _compile(G, probabilities)
     finally:
         if collecting:
             gc.enable()
-    return C
 
 
-def _compile(G: nx.MultiDiGraph) -> tuple[CompiledLTS, Any]:
-    """The compiled world and the position of each edge of ``G`` in its transition order.
-
-    The position is ``None`` when the edges are already in order.
-    """
+def _compile(G: nx.MultiDiGraph, probabilities: bool) -> CompiledLTS:
+    """The compiled world, with the ``prob`` of its edges if asked for and present."""
     states = list(G._succ)
-    flat = _walk_compiled(G, states) if walk is not None else None
-    src, act, dst, actions = flat if flat is not None else _walk_python(G, states)
+    flat = _walk_compiled(G, states, probabilities) if walk is not None else None
+    if flat is None:
+        src, act, dst, actions = _walk_python(G, states)
+        given = _edge_probabilities(G) if probabilities else None
+    else:
+        src, act, dst, actions, given = flat
     n = len(states)
     order = _transition_order(src, act, dst, max(n, 1), max(len(actions), 1))
     if order is not None:
         src, act, dst = src[order], act[order], dst[order]
+        if given is not None:
+            given = given[order]
     C = CompiledLTS(states, actions, src, act, dst, graph=dict(G.graph), presorted=True)
-    return C, order
+    C.prob = given
+    return C
 
 
 def _walk_compiled(
-    G: nx.MultiDiGraph, states: list[Hashable]
-) -> tuple[IntArray, IntArray, IntArray, list[Hashable]] | None:
-    """``(src, act, dst, actions)`` of ``G``'s edges in edge order, by the C walk.
+    G: nx.MultiDiGraph, states: list[Hashable], probabilities: bool
+) -> tuple[IntArray, IntArray, IntArray, list[Hashable], FloatArray | None] | None:
+    """``(src, act, dst, actions, prob)`` of ``G``'s edges in edge order, by the C walk.
 
-    ``None`` if some mapping of the adjacency is not exactly a dict.
+    ``prob`` is ``None`` unless asked for and some edge has one. ``None`` if
+    some mapping of the adjacency is not exactly a dict.
     """
     n = len(states)
     if n > _MAX_INDEX:  # pragma: no cover - more than 2**31 states
@@ -734,11 +736,12 @@ def _walk_compiled(
     identity = bool(states) and _all_ints(states) and states == list(range(n))
     index = None if identity else dict(zip(states, range(n), strict=True))
     numbering: dict[Hashable, int] = {}
-    flat = walk(G._succ, index, numbering)
+    flat = walk(G._succ, index, numbering, "prob" if probabilities else None)
     if flat is None:
         return None
-    src, act, dst = (np.frombuffer(b, dtype=np.int32) for b in flat)
-    return src, act, dst, list(numbering)
+    src, act, dst = (np.frombuffer(b, dtype=np.int32) for b in flat[:3])
+    given = _probabilities(flat[3]) if probabilities and flat[3] is not None else None
+    return src, act, dst, list(numbering), given
 
 
 def _walk_python(
@@ -755,7 +758,8 @@ def _walk_python(
     neighbours = list(G._succ.values())
     n = len(states)
     fanout = np.fromiter(map(len, neighbours), dtype=np.int64, count=n)
-    keydicts = list(chain.from_iterable(map(_values, neighbours)))
+    values = _values_of(G)
+    keydicts = list(chain.from_iterable(map(values, neighbours)))
     pairs_st = len(keydicts)
     # One pass numbers the actions in order of first appearance and maps
     # them; lists of labels and targets are never built (nor freed).
@@ -775,24 +779,39 @@ def _walk_python(
     return src, act, dst, list(aidx)
 
 
-def _values(mapping: Any) -> Iterable[Any]:
-    """``mapping.values()``, without a method lookup for a plain dict."""
-    return dict.values(mapping) if type(mapping) is dict else mapping.values()
+def _values_of(G: nx.MultiDiGraph) -> Callable[[Any], Iterable[Any]]:
+    """``values(mapping)`` for the mappings of ``G``: ``dict.values`` (C-level) if plain dicts.
 
-
-def _edge_probabilities(G: nx.MultiDiGraph, order: Any) -> FloatArray | None:
-    """The ``prob`` attribute of the edges in transition order; ``None`` if no edge has one.
-
-    ``order`` lists, for each transition, its position in ``G``'s edge order
-    (``None``: the same order).
+    A graph class with other factories may iterate in another order than
+    the dict underneath, so its mappings are asked themselves.
     """
-    datas = chain.from_iterable(
-        map(dict.values, chain.from_iterable(map(dict.values, G._succ.values())))
+    factories = (
+        "adjlist_outer_dict_factory",
+        "adjlist_inner_dict_factory",
+        "edge_key_dict_factory",
+        "edge_attr_dict_factory",
     )
+    if all(getattr(G, f, dict) is dict for f in factories):
+        return dict.values
+    return _mapping_values
+
+
+def _mapping_values(mapping: Any) -> Iterable[Any]:
+    return mapping.values()
+
+
+def _edge_probabilities(G: nx.MultiDiGraph) -> FloatArray | None:
+    """The ``prob`` attribute of the edges in edge order; ``None`` if no edge has one."""
+    values = _values_of(G)
+    datas = chain.from_iterable(map(values, chain.from_iterable(map(values, G._succ.values()))))
     if not any(map(len, datas)):  # no edge has any attribute
         return None
     probs = [d.get("prob") for _, _, d in G.edges(data=True)]
     if all(p is None for p in probs):
         return None
-    given = np.array([np.nan if p is None else p for p in probs], dtype=np.float64)
-    return given if order is None else given[order]
+    return _probabilities(probs)
+
+
+def _probabilities(probs: list[Any]) -> FloatArray:
+    """The ``prob`` values of the edges as floats, ``nan`` where an edge has none."""
+    return np.array([np.nan if p is None else p for p in probs], dtype=np.float64)

@@ -10,6 +10,7 @@ the straightforward pass over ``G.edges(keys=True)`` in ``test_compiled.py``.
 from __future__ import annotations
 
 import os
+import pickle
 from collections import OrderedDict
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -50,6 +51,16 @@ def numbered_worlds(draw: st.DrawFn) -> nx.MultiDiGraph:
     return G
 
 
+@st.composite
+def worlds_with_fresh_targets(draw: st.DrawFn) -> nx.MultiDiGraph:
+    """Drawn worlds rebuilt so that edges name their targets by equal, new objects."""
+    G = draw(worlds(states=LABELS, actions=LABELS, max_transitions=16))
+    H = nx.MultiDiGraph()
+    H.add_nodes_from(G)
+    H.add_edges_from((u, pickle.loads(pickle.dumps(v)), a) for u, v, a in G.edges(keys=True))
+    return H
+
+
 @contextmanager
 def pure_python() -> Iterator[None]:
     """Run ``lts.compile`` and ``pair_dict`` as an install without the extension does."""
@@ -83,6 +94,7 @@ class TestTheTwoWalksAgree:
     @given(
         G=st.one_of(
             numbered_worlds(),
+            worlds_with_fresh_targets(),
             worlds(max_transitions=16),
             worlds(states=LABELS, actions=LABELS, max_transitions=16, max_extra_states=3),
         )
@@ -92,11 +104,17 @@ class TestTheTwoWalksAgree:
         identity = bool(states) and states == list(range(len(states)))
         event("states 0..n-1" if identity else "states looked up")
         event("parallel edges" if any(len(k) > 1 for _, _, k in _keydicts(G)) else "no parallel")
-        fast = lts.compiled._walk_compiled(G, states)
+        keys = {id(x) for x in G}
+        event(
+            "some target not its node's own object"
+            if any(id(v) not in keys for _, v, _ in _keydicts(G))
+            else "every target is its node's object"
+        )
+        fast = lts.compiled._walk_compiled(G, states, False)
         assert fast is not None
         slow = lts.compiled._walk_python(G, states)
         assert [a.tolist() for a in fast[:3]] == [a.tolist() for a in slow[:3]]
-        assert fast[3] == slow[3]
+        assert fast[3] == slow[3] and fast[4] is None
         C = lts.compile(G)
         with pure_python():
             P = lts.compile(G)
@@ -109,6 +127,27 @@ class TestTheTwoWalksAgree:
         assert C.dst.tolist() == [1, 2, 0, 1]
         H = lts.from_transitions([(0, "a", 1), (1, "b", 2), (2, "a", 0)])
         assert lts.compile(H).dst.tolist() == [1, 2, 0]
+
+    def test_targets_equal_to_a_node_but_not_the_same_object(self) -> None:
+        # The walk finds a target by identity first, then by value: here
+        # the edges name their targets by fresh tuples and big ints.
+        G = nx.MultiDiGraph()
+        nodes = [(0, 0), (0, 1), 2**70, "x"]
+        G.add_nodes_from(nodes)
+        G.add_edge((0, 0), tuple([0, 1]), key="a")
+        G.add_edge((0, 1), (0, 0), key="b")
+        G.add_edge(2**70, int("1" + "0" * 30), key="a")  # a node added by the edge
+        G.add_edge("x", 2**70 + 0, key="a")
+        G.add_edge("x", (0, 0), key="a")
+        G.add_edge(int("1" + "0" * 30), "".join(["x"]), key="c")
+        assert any(v is not w for v in G._succ[(0, 0)] for w in G if v == w)
+        C = lts.compile(G)
+        with pure_python():
+            P = lts.compile(G)
+        assert _arrays(C) == _arrays(P)
+        assert sorted(lts.transitions(C.to_graph()), key=repr) == sorted(
+            lts.transitions(G), key=repr
+        )
 
     def test_large_fanout_spans_several_chunks(self) -> None:
         # More neighbours than the C walk gathers at once (256), with parallel edges.
@@ -152,10 +191,59 @@ class TestTheTwoWalksAgree:
         G = Ordered()
         G.add_edges_from([(0, 1, "a"), (1, 2, "b"), (2, 0, "a"), (1, 0, "a")])
         G._succ[1].move_to_end(2)  # an order a raw walk of the dict would not see
-        assert lts.compiled._walk_compiled(G, list(G)) is None
+        assert lts.compiled._walk_compiled(G, list(G), False) is None
         H = nx.MultiDiGraph()
         H.add_edges_from(G.edges(keys=True))
         assert _arrays(lts.compile(G)) == _arrays(lts.compile(H))
+
+
+@st.composite
+def worlds_with_data(draw: st.DrawFn) -> nx.MultiDiGraph:
+    """Worlds whose edges may carry ``prob`` (a float, an int, ``None``) and other data."""
+    G = draw(worlds(max_transitions=14))
+    value = st.one_of(st.floats(0, 1), st.integers(0, 1), st.none())
+    data = st.one_of(
+        st.just({}),
+        st.fixed_dictionaries({"prob": value}),
+        st.fixed_dictionaries({"reward": st.integers(-1, 1)}),
+        st.fixed_dictionaries({"prob": value, "reward": st.integers(-1, 1)}),
+    )
+    for _, _, attrs in G.edges(data=True):
+        attrs.update(draw(data))
+    return G
+
+
+@needs_extension
+class TestProbabilities:
+    @given(G=worlds_with_data())
+    def test_the_prob_of_each_edge_is_read_the_same_either_way(self, G: nx.MultiDiGraph) -> None:
+        C = lts.compile(G)
+        with pure_python():
+            P = lts.compile(G)
+        assert _arrays(C) == _arrays(P)
+        event("no prob" if P.prob is None else "some prob")
+        if P.prob is None:
+            assert C.prob is None
+        else:
+            assert C.prob is not None
+            np.testing.assert_array_equal(C.prob, P.prob)  # nan where an edge has none
+
+    def test_probabilities_false_reads_no_data(self) -> None:
+        G = nx.MultiDiGraph()
+        G.add_edge(0, 1, key="a", prob=0.5)
+        assert lts.compile(G, probabilities=False).prob is None
+        assert lts.compile(G).prob.tolist() == [0.5]
+
+    def test_edge_data_of_another_mapping_type_is_read_in_python(self) -> None:
+        class Data(nx.MultiDiGraph):
+            edge_attr_dict_factory = OrderedDict
+
+        G = Data()
+        G.add_edge(0, 1, key="a", prob=0.25)
+        G.add_edge(0, 1, key="b")
+        assert lts.compiled._walk_compiled(G, list(G), True) is None
+        assert lts.compiled._walk_compiled(G, list(G), False) is not None
+        assert np.isnan(lts.compile(G).prob).tolist() == [False, True]
 
 
 def _keydicts(G: nx.MultiDiGraph) -> Iterator[tuple[Any, Any, Any]]:
