@@ -278,12 +278,19 @@ static PyObject *label_pairs(PyObject *module, PyObject *args)
     if (result == NULL)
         goto done;
     for (Py_ssize_t i = 0; i < count; i++) {
-        PyObject *key = PyTuple_Pack(2, PyTuple_GET_ITEM(states, sources[i]),
-                                     PyTuple_GET_ITEM(actions, labels[i]));
+        PyObject *state = PyTuple_GET_ITEM(states, sources[i]);
+        PyObject *action = PyTuple_GET_ITEM(actions, labels[i]);
+        PyObject *key = PyTuple_Pack(2, state, action);
         if (key == NULL) {
             Py_CLEAR(result);
             goto done;
         }
+        /* A pair of untracked labels (ints, strings) can never be part of a
+         * cycle: untracked now, as the collector itself would untrack it on
+         * its next pass, the key leaves the dictionary untracked too and a
+         * million of them cost the collector nothing. */
+        if (!PyObject_GC_IsTracked(state) && !PyObject_GC_IsTracked(action))
+            PyObject_GC_UnTrack(key);
         int rc = PyDict_SetItem(result, key, truth[i] ? Py_True : Py_False);
         Py_DECREF(key);
         if (rc < 0) {

@@ -9,6 +9,7 @@ the straightforward pass over ``G.edges(keys=True)`` in ``test_compiled.py``.
 
 from __future__ import annotations
 
+import gc
 import os
 import pickle
 from collections import OrderedDict
@@ -266,6 +267,19 @@ class TestPairDict:
             slow = C.pair_dict(values)
         assert fast == slow and list(fast) == list(slow)
         assert all(type(v) is bool for v in fast.values())
+
+    def test_keys_of_untracked_labels_leave_the_collector_alone(self) -> None:
+        # Pairs of ints and strings cannot be in a cycle: neither they nor the
+        # dictionary are tracked. A label the collector tracks keeps its key
+        # (and so the dictionary) tracked.
+        C = lts.compile(lts.from_transitions([(0, "a", 1), (1, "b", 0)]))
+        d = C.pair_dict([True, False])
+        assert not gc.is_tracked(d) and not any(map(gc.is_tracked, d))
+        label = frozenset({1})
+        D = lts.compile(lts.from_transitions([(label, "a", 1)]))
+        e = D.pair_dict([False])
+        assert gc.is_tracked(label) and gc.is_tracked(e)
+        assert all(map(gc.is_tracked, e))
 
     def test_classify_of_a_graph_is_the_same_either_way(self) -> None:
         G = lts.from_transitions([(0, "a", 1), (1, "b", 0), (1, "c", 2)])
