@@ -546,7 +546,7 @@ class CompiledLTS:
             raise LtsError(
                 f"pair_dict needs one value per pair: shape ({len(ps)},), got {truth.shape}"
             )
-        truth = truth.astype(bool, copy=False)
+        truth = np.ascontiguousarray(truth, dtype=bool)  # a strided view is copied
         # Millions of key tuples: the cyclic collector would rescan the
         # growing dictionary every few thousand of them.
         collecting = gc.isenabled()
@@ -556,8 +556,8 @@ class CompiledLTS:
                 return label_pairs(
                     tuple(self.states),
                     tuple(self.actions),
-                    ps.astype(np.intp),
-                    pa.astype(np.intp),
+                    np.ascontiguousarray(ps, dtype=np.intp),
+                    np.ascontiguousarray(pa, dtype=np.intp),
                     truth.view(np.uint8),
                 )
             # Labels gathered by fancy indexing on object arrays (the label

@@ -268,6 +268,16 @@ class TestPairDict:
         assert fast == slow and list(fast) == list(slow)
         assert all(type(v) is bool for v in fast.values())
 
+    def test_strided_values_are_read_in_order(self) -> None:
+        C = lts.compile(lts.from_transitions([(0, "a", 1), (1, "b", 0), (1, "c", 2)]))
+        every_other = np.array([True, False, False, True, True, False])[::2]
+        column = np.array([[True, False], [False, True], [True, True]])[:, 0]
+        expected = {(0, "a"): True, (1, "b"): False, (1, "c"): True}
+        assert not every_other.flags["C_CONTIGUOUS"] and not column.flags["C_CONTIGUOUS"]
+        assert C.pair_dict(every_other) == C.pair_dict(column) == expected
+        with pure_python():
+            assert C.pair_dict(every_other) == expected
+
     def test_keys_of_untracked_labels_leave_the_collector_alone(self) -> None:
         # Pairs of ints and strings cannot be in a cycle: neither they nor the
         # dictionary are tracked. A label the collector tracks keeps its key
