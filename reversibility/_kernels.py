@@ -274,9 +274,8 @@ class Succ:
 
 def answer(G: Any, C: CompiledLTS, values: Any) -> Any:
     """A bool array for a compiled world, else ``{(s, a): bool}`` (as ``classify``)."""
-    if isinstance(G, CompiledLTS):
-        return np.asarray(values, dtype=bool).reshape(-1)
-    return C.pair_dict(values)
+    truth = np.asarray(values, dtype=bool).reshape(-1)
+    return truth if isinstance(G, CompiledLTS) else C.pair_dict(truth)
 
 
 def verdict(groups: list[list[int]], wins: Callable[[int], Any], hold: str, pair: str) -> bool:

@@ -18,6 +18,7 @@ import numpy.typing as npt
 
 import lts
 from lts.compiled import CompiledLTS
+from reversibility._kernels import answer
 from reversibility.errors import check_metric
 from reversibility.holding import Metric
 from reversibility.kinds import define
@@ -267,7 +268,7 @@ def classify(
         return kind.classify(G, d, None)
     # No kind of reverse reads the probabilities: compiling skips that pass.
     C = lts.compile(lts.check_world(G), probabilities=kind.probabilities)
-    return C.pair_dict(kind.classify(C, d, G))
+    return answer(G, C, kind.classify(C, d, G))
 
 
 def is_reversible(
