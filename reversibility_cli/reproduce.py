@@ -37,10 +37,8 @@ def _reproduce(args: argparse.Namespace) -> int:
         )
     except OSError as err:
         raise RobotError(f"cannot write the reproduction into {str(out)!r}: {err}") from err
-    print(
-        f"reproduction ({plan.name}) written to {out} in {summary['seconds']:.0f} s "
-        f"({summary['ran']} runs now, the others recorded before)"
-    )
+    counts = _counts(summary["ran"], len(plan.runs()))
+    print(f"reproduction ({plan.name}) written to {out} in {summary['seconds']:.0f} s {counts}")
     for e in summary["configs"]:
         acc, bal = e["accuracy_at"], e["balanced_accuracy_at"]
         print(
@@ -56,6 +54,13 @@ def _reproduce(args: argparse.Namespace) -> int:
         )
     print(f"  see {out / 'report.md'}")
     return 0
+
+
+def _counts(ran: int, total: int) -> str:
+    """What this call did: ``(12 runs now)``, or with the runs a resume found recorded."""
+    if ran == total:
+        return f"({total} runs now)"
+    return f"({total} runs: {total - ran} recorded before, {ran} ran now)"
 
 
 def _score(v: float | None) -> str:

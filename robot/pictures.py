@@ -29,6 +29,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Polygon
 
+from lts._files import save_figure
 from lts._validate import require_count, require_finite, require_path
 from lts.errors import LtsError, LtsTypeError
 from robot.constants import BODY_RADIUS_MM, IR_RANGE_MM
@@ -204,7 +205,7 @@ def save_picture(
         raise LtsError(f"picture path {str(path)!r} names no file")
     require_count(dpi, "dpi", minimum=1)
     fig = picture(sim, size=size, rays=rays, trajectory=trajectory, title=title)
-    fig.savefig(path, dpi=dpi)
+    save_figure(fig, path, dpi=dpi)
     return path
 
 
@@ -262,7 +263,7 @@ def _docs_pictures(out: Path, *, seed: int = 0) -> list[Path]:
     title = "arena box: 4 long steps forward, 3 back"
     written.append(save_picture(sim, out / "arena-box.png", dpi=72, title=title))
     path = out / "ir-response.png"
-    response_picture(seed=seed).savefig(path, dpi=72)
+    save_figure(response_picture(seed=seed), path, dpi=72)
     written.append(path)
     return written
 

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from lts._files import save_figure
 from lts._validate import require_path
 from lts.errors import LtsTypeError
 from robot.evaluation import WINDOW, score_rows
@@ -107,7 +108,7 @@ def learning_figure(
         ax.set_title(title)
     ax.legend(loc="lower right", fontsize="small")
     fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
+    save_figure(fig, path, dpi=DPI)
     plt.close(fig)
 
 
@@ -156,7 +157,7 @@ def collisions_figure(entries: Sequence[Mapping[str, Any]], path: str | os.PathL
     if entries:
         ax.legend(fontsize="small")
     fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
+    save_figure(fig, path, dpi=DPI)
     plt.close(fig)
 
 
@@ -194,5 +195,5 @@ def log_figure(rows: Sequence[LogRow], path: str | os.PathLike[str], *, title: s
         ax.set_title(title)
     ax.legend(loc="lower right", fontsize="small")
     fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
+    save_figure(fig, path, dpi=DPI)
     plt.close(fig)

@@ -19,6 +19,7 @@ same walk uncensored. It writes into one folder:
 from __future__ import annotations
 
 import json
+import logging
 import math
 import os
 import time
@@ -29,8 +30,9 @@ from typing import Any
 
 import numpy as np
 
+from lts._files import Appender, write_file
 from lts._validate import require_count, require_finite, require_path, require_seed
-from lts.errors import LtsTypeError
+from lts.errors import LtsTypeError, ReversibilityError
 from robot.errors import ExperimentError, RobotError
 from robot.evaluation import WINDOW, score_rows
 from robot.experiment import REPORT_AT, RunConfig, run_experiment, scalar_metrics
@@ -58,6 +60,8 @@ __all__ = [
 
 #: The files of a reproduction's folder beside its logs and figures.
 RUNS_FILE, SUMMARY_FILE, INCOMPLETE_FILE = "runs.jsonl", "summary.json", "INCOMPLETE"
+
+logger = logging.getLogger("robot.reproduce")
 
 LEARNER_NAMES = ("reversibility", "q")
 AT_KEYS = (*(str(a) for a in REPORT_AT), "last")
@@ -342,26 +346,83 @@ class RunOutcome:
     def from_json(cls, doc: Mapping[str, Any]) -> RunOutcome:
         """The outcome back from :meth:`to_json`.
 
+        Every field is checked, so that a record that is valid JSON but not an
+        outcome (a field missing, of the wrong type, or unknown) is refused
+        with the project's errors, never a :class:`KeyError`.
+
+        Raises
+        ------
+        lts.errors.LtsTypeError
+            ``doc`` or one of its fields is of the wrong type (also a
+            :class:`TypeError`; an :class:`~robot.errors.ExperimentTypeError`
+            for a configuration).
+        robot.errors.ExperimentError
+            A field is missing or unknown, or holds a bad value.
+
         Examples
         --------
         >>> run = PlanRun("learn", {"arena": "I", "actions": "1d", "steps": 100}, 1)
         >>> out = RunOutcome(run, {"q/forward/accuracy": (0.5,)}, 2.0)
         >>> RunOutcome.from_json(json.loads(json.dumps(out.to_json()))) == out
         True
+        >>> RunOutcome.from_json({"run": [], "curves": {}, "stalls_per_100": 0.0})
+        Traceback (most recent call last):
+        ...
+        lts.errors.LtsTypeError: an outcome's run is a JSON object, got list
         """
-        if not isinstance(doc, Mapping):
-            raise LtsTypeError(f"an outcome is a JSON object, got {type(doc).__name__}")
+        _require_object(doc, "an outcome")
+        names = {f.name for f in fields(cls)}
         missing = {"run", "curves", "stalls_per_100"} - set(doc)
         if missing:
             raise ExperimentError(f"an outcome needs {sorted(missing)}")
+        unknown = set(doc) - names - {"key"}
+        if unknown:
+            raise ExperimentError(
+                f"an outcome has no field {sorted(unknown)}; its fields: {sorted(names)}"
+            )
+        r = _require_object(doc["run"], "an outcome's run")
+        missing = {"kind", "config", "seed"} - set(r)
+        if missing:
+            raise ExperimentError(f"an outcome's run needs {sorted(missing)}")
+        _require_object(r["config"], "a run's config")
+        if not isinstance(r["seed"], int) or isinstance(r["seed"], bool):
+            raise LtsTypeError(f"a run's seed is an integer, got {r['seed']!r}")
+        curves = _require_object(doc["curves"], "an outcome's curves")
+        for name, curve in curves.items():
+            if not isinstance(curve, list | tuple) or not all(_is_number(v) for v in curve):
+                raise LtsTypeError(f"curve {name!r} is a list of numbers, got {curve!r}")
+        for name in ("stalls_per_100", "censored", "uncensored", "suppressed_per_100"):
+            value = doc.get(name)
+            if not (_is_number(value) or (value is None and name != "stalls_per_100")):
+                raise LtsTypeError(f"an outcome's {name} is a number, got {value!r}")
+        for name in ("forced", "unknown"):
+            value = doc.get(name, 0)
+            if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+                raise LtsTypeError(f"an outcome's {name} is a count, got {value!r}")
+        logs = doc.get("logs", [])
+        if not isinstance(logs, list | tuple) or not all(isinstance(p, str) for p in logs):
+            raise LtsTypeError(f"an outcome's logs are a list of paths, got {logs!r}")
         values = {k: v for k, v in doc.items() if k not in ("key", "run", "curves", "logs")}
-        r = doc["run"]
         return cls(
-            run=PlanRun(r["kind"], r["config"], int(r["seed"])),
-            curves={k: tuple(v) for k, v in doc["curves"].items()},
-            logs=tuple(doc.get("logs", ())),
+            run=PlanRun(r["kind"], r["config"], r["seed"]),
+            curves={k: tuple(v) for k, v in curves.items()},
+            logs=tuple(logs),
             **values,
         )
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def _require_object(value: Any, what: str) -> Mapping[str, Any]:
+    """``value`` if it is a JSON object with str keys, else an :class:`LtsTypeError`."""
+    if not isinstance(value, Mapping):
+        kind = "null" if value is None else type(value).__name__
+        raise LtsTypeError(f"{what} is a JSON object, got {kind}")
+    if not all(isinstance(k, str) for k in value):
+        raise LtsTypeError(f"{what} has keys that are not strings: {sorted(map(repr, value))}")
+    return value
 
 
 def _curves(rows: Sequence[Any]) -> dict[str, tuple[float, ...]]:
@@ -640,7 +701,7 @@ def write_report(
         name = f"fig-{e['arena']}-{e['actions']}-stuck.png"
         lines.append(f"![arena {e['arena']}, {e['actions']}, stuck wheels]({name})")
     text = "\n".join(lines) + "\n"
-    (out / "report.md").write_text(text)
+    write_file(out / "report.md", text)
     return text
 
 
@@ -755,13 +816,20 @@ def reproduce(
                 store.write(outcome)
                 bar.done(run.describe())
 
-            execute(
-                run_one,
-                [(run, (run, str(log_dir))) for run in pending],
-                on_result,
-                scheduler=scheduler,
-                workers=jobs,
-            )
+            try:
+                execute(
+                    run_one,
+                    [(run, (run, str(log_dir))) for run in pending],
+                    on_result,
+                    scheduler=scheduler,
+                    workers=jobs,
+                )
+            except OSError as err:  # a log or runs.jsonl that cannot be written
+                raise RobotError(
+                    f"cannot write the reproduction into {str(outdir)!r}: {_reason(err)}; "
+                    f"the runs finished so far are kept in {RUNS_FILE}, run the same command "
+                    "again to resume"
+                ) from err
         results = [store.done[run.key] for run in runs]
     results.sort(key=lambda r: (r.run.kind, r.run.config.arena, r.run.config.actions, r.run.seed))
     try:
@@ -808,7 +876,7 @@ def _write_outputs(
     summary["ran"] = ran
     write_report(summary, outdir, theory=theory, seconds=seconds)
     # The summary last: while it is missing, INCOMPLETE says the folder is not done.
-    _write_atomically(outdir / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
+    write_file(outdir / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
     (outdir / INCOMPLETE_FILE).unlink(missing_ok=True)
     return summary
 
@@ -817,57 +885,80 @@ def _reason(err: OSError) -> str:
     return err.strerror or str(err)
 
 
-def _write_atomically(path: Path, text: str) -> None:
-    part = path.with_name(path.name + ".part")
-    part.write_text(text)
-    os.replace(part, path)
-
-
 class _RunsFile:
-    """``runs.jsonl``: one JSON line per finished run, appended and flushed as it arrives.
+    """``runs.jsonl``: one JSON line per finished run, appended and synced as it arrives.
 
     Opening it marks the folder incomplete (``INCOMPLETE``, no ``summary.json``),
-    drops a last line cut short by a kill, and refuses the runs of another plan.
+    refuses the runs of another plan, and drops every line that is not a run
+    record of this plan — a last line cut short by a kill, a line that is not
+    JSON, JSON that is not a record — with one warning naming them; those
+    runs are done again. Without such lines the file is only appended to;
+    with them it is written again without them, through a temporary file
+    that replaces it (:func:`lts._files.write_file`), so a kill or a full disk
+    at any moment leaves every finished run recorded.
     """
 
     def __init__(self, path: Path, plan: str) -> None:
         self.path, self.plan = path, plan
         self.done: dict[str, RunOutcome] = {}
         folder = path.parent
-        (folder / INCOMPLETE_FILE).write_text(
-            "This reproduction is not finished: run the same command again to complete it.\n"
+        write_file(
+            folder / INCOMPLETE_FILE,
+            "This reproduction is not finished: run the same command again to complete it.\n",
         )
         for name in (SUMMARY_FILE, "report.md"):
             (folder / name).unlink(missing_ok=True)
-        good: list[str] = []
-        if path.exists():
-            with path.open(encoding="utf-8", newline="") as f:
-                text = f.read()
-            for line in text.split("\n")[:-1]:  # after the last \n: a line cut short
-                try:
-                    doc = json.loads(line)
-                except ValueError:
-                    continue
-                if doc.get("plan") != plan:
-                    raise RobotError(
-                        f"{folder} holds a reproduction of plan {doc.get('plan')!r}, not "
-                        f"{plan!r}; use another --out"
-                    )
-                outcome = RunOutcome.from_json(doc["outcome"])
+        good: list[bytes] = []
+        dropped: list[str] = []
+        data = path.read_bytes() if path.exists() else b""
+        *lines, last = data.split(b"\n")
+        for number, line in enumerate(lines, start=1):
+            outcome = self._record(line, number, dropped)
+            if outcome is not None:
                 self.done[outcome.run.key] = outcome
                 good.append(line)
-        self._file = path.open("w", encoding="utf-8", newline="")
-        self._file.write("".join(line + "\n" for line in good))
-        self._file.flush()
+        if last:
+            dropped.append(f"line {len(lines) + 1} (cut short)")
+        if dropped:
+            logger.warning(
+                "%s: dropped %s, not run records of this plan; their runs are done again",
+                path,
+                "; ".join(dropped),
+            )
+            write_file(path, b"".join(line + b"\n" for line in good))
+        self._log = Appender(path)
+
+    def _record(self, line: bytes, number: int, dropped: list[str]) -> RunOutcome | None:
+        """The outcome a line records, or ``None`` (and why, in ``dropped``)."""
+        try:
+            doc = json.loads(line)
+        except ValueError:
+            dropped.append(f"line {number} (not JSON)")
+            return None
+        try:
+            record = _require_object(doc, "a line")
+            if set(record) != {"plan", "outcome"} or not isinstance(record["plan"], str):
+                raise ExperimentError(
+                    f"a line holds a plan's name and an outcome, got the keys {sorted(record)}"
+                )
+            outcome = RunOutcome.from_json(record["outcome"])
+        except ReversibilityError as err:
+            dropped.append(f"line {number} ({err})")
+            return None
+        if record["plan"] != self.plan:
+            raise RobotError(
+                f"{self.path.parent} holds a reproduction of plan {record['plan']!r}, not "
+                f"{self.plan!r}; use another --out"
+            )
+        return outcome
 
     def write(self, outcome: RunOutcome) -> None:
         line = json.dumps({"plan": self.plan, "outcome": outcome.to_json()}, allow_nan=True)
-        self._file.write(line + "\n")
-        self._file.flush()
+        self._log.append((line + "\n").encode("utf-8"))
         self.done[outcome.run.key] = outcome
 
     def __enter__(self) -> _RunsFile:
         return self
 
     def __exit__(self, *exc: object) -> None:
-        self._file.close()
+        self._log.close()

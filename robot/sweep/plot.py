@@ -12,6 +12,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from lts._files import save_figure
 from lts._validate import require_path
 from robot.errors import SweepError
 from robot.sweep.config import SweepConfig
@@ -138,5 +139,5 @@ def plot_sensitivity(
                 ax.legend(fontsize="x-small")
     fig.suptitle(f"sensitivity: mean and {CI_LEVEL:.0%} CI over {len(config.seeds)} seeds")
     path = Path(path)
-    fig.savefig(path, dpi=80)
+    save_figure(fig, path, dpi=80)
     return path

@@ -14,6 +14,7 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import IO, Any
 
+from lts._files import Appender, write_file
 from lts._validate import require_path
 from robot.errors import SweepError
 from robot.sweep.config import ID_COLUMNS, TAIL_COLUMNS, SweepConfig, canonical
@@ -108,32 +109,39 @@ def latest_rows(rows: Iterable[Mapping[str, str]]) -> dict[str, Mapping[str, str
 
 
 class ResultsFile:
-    """``results.csv`` opened for appending: header once, one flushed row per run."""
+    """``results.csv`` opened for appending: the header once, then one synced row per run.
+
+    Only one sweep writes a file at a time (an exclusive lock on it). A last
+    row cut short by a kill is dropped when the file is opened: the file is
+    written again without it through a temporary file that replaces it
+    (:func:`lts._files.write_file`), so no complete row is ever lost. Rows
+    are appended whole or not at all (:class:`lts._files.Appender`).
+    """
 
     def __init__(self, path: Path, header: list[str]) -> None:
         self.path = path
         self.header = header
         path.parent.mkdir(parents=True, exist_ok=True)
-        self._file: IO[str] = path.open("a+", newline="", encoding="utf-8")
+        self._log = Appender(path)
         try:
             self._lock()
-            self._repair()
-            self._file.seek(0)
-            first = self._file.readline()
-            self._file.seek(0, os.SEEK_END)
-            self._writer = _Writer(self._file)
-            if not first:
-                self._writer.writerow(header)
-                self._file.flush()
-            else:
-                found = next(csv.reader(io.StringIO(first, newline="")))
-                if found != header:
-                    raise SweepError(
-                        f"{path} has the columns {found}, but this sweep writes {header}; "
-                        "use another output folder for a sweep with other parameters or metrics"
-                    )
+            records, complete = _records(path)
+            if not complete:
+                # Written again while the old file is locked; then the new file is locked.
+                logger.warning("%s: dropping an incomplete last row", path)
+                write_file(path, _text(records))
+                self._log.close()
+                self._log = Appender(path)
+                self._lock()
+            if not records:
+                self._log.append(_text([header]).encode("utf-8"))
+            elif records[0] != header:
+                raise SweepError(
+                    f"{path} has the columns {records[0]}, but this sweep writes {header}; "
+                    "use another output folder for a sweep with other parameters or metrics"
+                )
         except BaseException:
-            self._file.close()
+            self._log.close()
             raise
 
     def _lock(self) -> None:
@@ -141,24 +149,11 @@ class ResultsFile:
             import fcntl
         except ImportError:  # pragma: no cover - not POSIX: no guard against two writers
             return
+        assert self._log.fd is not None
         try:
-            fcntl.flock(self._file.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+            fcntl.flock(self._log.fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError as err:
             raise SweepError(f"another sweep is writing to {self.path}") from err
-
-    def _repair(self) -> None:
-        # A kill can cut the last row short; drop it so that it is run again.
-        # The complete records are written back as the writer wrote them.
-        records, complete = _records(self.path)
-        if complete:
-            return
-        logger.warning("%s: dropping an incomplete last row", self.path)
-        self._file.seek(0)
-        self._file.truncate(0)
-        writer = _Writer(self._file)
-        for record in records:
-            writer.writerow(record)
-        self._file.flush()
 
     def write(self, run: SweepRun, record: Mapping[str, Any]) -> None:
         values: dict[str, Any] = {"key": run.key, "status": record["status"], "seed": run.seed}
@@ -167,14 +162,23 @@ class ResultsFile:
         values.update({k: repr(v) for k, v in record.get("metrics", {}).items()})
         values["elapsed_s"] = repr(record.get("elapsed_s", 0.0))
         values["error"] = record.get("error", "")
-        self._writer.writerow([values.get(column, "") for column in self.header])
-        self._file.flush()
+        row = [values.get(column, "") for column in self.header]
+        self._log.append(_text([row]).encode("utf-8"))
 
     def close(self) -> None:
-        self._file.close()
+        self._log.close()
 
     def __enter__(self) -> ResultsFile:
         return self
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def _text(rows: Iterable[Iterable[Any]]) -> str:
+    """Rows as the results file holds them (see :class:`_Writer`)."""
+    buffer = io.StringIO(newline="")
+    writer = _Writer(buffer)
+    for row in rows:
+        writer.writerow(row)
+    return buffer.getvalue()

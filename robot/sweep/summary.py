@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from lts._files import replacing
 from robot.errors import SweepError, SweepTypeError
 from robot.sweep.config import SweepConfig
 from robot.sweep.results import cell, latest_rows, read_results
@@ -166,7 +167,7 @@ def summarize(
 
 def write_summary(config: SweepConfig, summary: Sequence[SummaryRow], path: Path) -> None:
     columns = ["metric", "n", "failed", "mean", "std", "ci_low", "ci_high"]
-    with path.open("w", newline="", encoding="utf-8") as f:
+    with replacing(path, newline="") as f:
         writer = csv.writer(f, lineterminator="\n")
         writer.writerow([*config.grid, *columns])
         for row in summary:

@@ -669,6 +669,46 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
     "robot.reproduce.RunOutcome.from_json": [
         ("None", lambda: reproduce.RunOutcome.from_json(None), TYPE),
         ("empty", lambda: reproduce.RunOutcome.from_json({}), VALUE),
+        ("a list", lambda: reproduce.RunOutcome.from_json([1, 2]), TYPE),
+        (
+            "run a list",
+            lambda: reproduce.RunOutcome.from_json(
+                {"run": [], "curves": {}, "stalls_per_100": 0.0}
+            ),
+            TYPE,
+        ),
+        (
+            "seed a str",
+            lambda: reproduce.RunOutcome.from_json(
+                {
+                    "run": {**OUTCOME.to_json()["run"], "seed": "1"},
+                    "curves": {},
+                    "stalls_per_100": 0.0,
+                }
+            ),
+            TYPE,
+        ),
+        (
+            "curves a number",
+            lambda: reproduce.RunOutcome.from_json(
+                {"run": OUTCOME.to_json()["run"], "curves": 5, "stalls_per_100": 0.0}
+            ),
+            TYPE,
+        ),
+        (
+            "stalls None",
+            lambda: reproduce.RunOutcome.from_json(
+                {"run": OUTCOME.to_json()["run"], "curves": {}, "stalls_per_100": None}
+            ),
+            TYPE,
+        ),
+        (
+            "unknown field",
+            lambda: reproduce.RunOutcome.from_json(
+                {"run": OUTCOME.to_json()["run"], "curves": {}, "stalls_per_100": 0.0, "bogus": 1}
+            ),
+            VALUE,
+        ),
     ],
     "robot.reproduce.reproduce": [
         ("empty out", lambda: reproduce.reproduce("", plan=PLAN), VALUE),
