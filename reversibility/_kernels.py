@@ -17,7 +17,6 @@ the whole world.
 from __future__ import annotations
 
 import math
-from collections import deque
 from collections.abc import Callable, Collection, Hashable, Iterable
 from typing import Any, NamedTuple
 
@@ -29,13 +28,14 @@ from scipy.sparse.csgraph import connected_components
 
 import lts
 from lts._validate import require_hashable, require_state
-from lts.compiled import CompiledLTS
+from lts.compiled import CompiledLTS, IntegerStates
 from lts.errors import ReversibilityError
 from lts.metrics import Discrete
 from reversibility.views import Verdicts
 
 __all__ = [
     "Belief",
+    "Search",
     "Succ",
     "ball_mask",
     "belief_search",
@@ -43,6 +43,7 @@ __all__ = [
     "classify_world",
     "compiled",
     "coreachable_world",
+    "forward_search",
     "is_discrete",
     "is_state",
     "outcome_groups",
@@ -51,6 +52,7 @@ __all__ = [
     "ranges",
     "reach_mask",
     "reachable_world",
+    "restrict",
     "same_component",
     "scc_labels",
     "segment_all",
@@ -229,17 +231,173 @@ def ball_mask(C: CompiledLTS, s: int, metric: Any, eps: float) -> BoolArray:
 
 
 def reach_mask(C: CompiledLTS, goal: BoolArray) -> BoolArray:
-    """States that reach ``goal`` (length zero included): backward BFS."""
-    seen = goal.copy()
-    queue = deque(np.flatnonzero(goal).tolist())
+    """States that reach ``goal`` (length zero included): a backward search on arrays.
+
+    Level by level over the backward index (``C.in_ptr``, ``C.in_src``),
+    ``O(n + m)`` with a constant number of array passes per level and no
+    Python object per state.
+
+    Examples
+    --------
+    >>> C = lts.compile(lts.from_transitions([(0, "a", 1), (1, "b", 2), (3, "c", 3)]))
+    >>> reach_mask(C, np.array([False, True, False, False])).tolist()
+    [True, True, False, False]
+    """
+    seen = np.array(goal, dtype=bool)  # a copy: the caller's mask stays as it is
+    level = np.flatnonzero(seen)
+    if not len(level) or C.n_transitions == 0:
+        return seen
     in_ptr, in_src = C.in_ptr, C.in_src
-    while queue:
-        y = queue.popleft()
-        for u in in_src[in_ptr[y] : in_ptr[y + 1]].tolist():
-            if not seen[u]:
-                seen[u] = True
-                queue.append(u)
+    while len(level):
+        found = in_src[ranges(in_ptr[level], in_ptr[level + 1])]
+        found = found[~seen[found]]
+        if not len(found):
+            break
+        seen[found] = True
+        level = np.unique(found)  # each state expands once
     return seen
+
+
+class Search(NamedTuple):
+    """A breadth-first search of a compiled world: the order and the parent of each state.
+
+    ``order`` lists the states reached, the starts first, then level by
+    level; within a level, in the order the search first met them. For a
+    reached state ``x`` that is no start, ``parent[x] -action[x]-> x`` is the
+    transition that met it, so following ``parent`` gives a shortest run
+    from a start; ``parent`` and ``action`` are ``-1`` at the starts and at
+    the states not reached.
+    """
+
+    order: IntArray
+    parent: npt.NDArray[np.int32]
+    action: npt.NDArray[np.int32]
+
+
+def forward_search(C: CompiledLTS, starts: npt.ArrayLike) -> Search:
+    """Breadth-first search from ``starts`` over the CSR arrays, with parent pointers.
+
+    The order is that of the textbook queue: states are expanded in the
+    order they were met, each over its transitions in ``(action, target)``
+    order, and a state is met by the first transition that reaches it.
+    Each level is one gather over the transitions of its states; the first
+    transition into each new state is found with ``np.minimum.at``, so no
+    Python object is made per state or transition.
+
+    Parameters
+    ----------
+    C : lts.CompiledLTS
+        The world.
+    starts : array_like of int
+        Distinct state indices, in the order they should come first.
+
+    Returns
+    -------
+    Search
+        ``order``, ``parent`` and ``action`` (see :class:`Search`).
+
+    Notes
+    -----
+    ``O(n + m)`` for the reached part: every transition of a reached state is
+    read once. Memory: ``12`` bytes per state for the results, plus the
+    level's transitions while it is expanded.
+
+    Examples
+    --------
+    >>> G = lts.from_transitions([(0, "a", 1), (0, "b", 2), (1, "a", 3), (2, "a", 3), (4, "a", 0)])
+    >>> found = forward_search(lts.compile(G), [0])
+    >>> found.order.tolist(), found.parent.tolist(), found.action.tolist()
+    ([0, 1, 2, 3], [-1, 0, 0, 1, -1], [-1, 0, 1, 0, -1])
+    """
+    n = C.n_states
+    level = np.asarray(starts, dtype=np.int64).reshape(-1)
+    seen = np.zeros(n, dtype=bool)
+    seen[level] = True
+    parent = np.full(n, -1, dtype=np.int32)
+    action = np.full(n, -1, dtype=np.int32)
+    # The position in its level's gather of the first transition into each
+    # state: a state is written only in the one level that meets it.
+    first = np.zeros(n, dtype=np.int64)
+    out_ptr, src, act, dst = C.out_ptr, C.src, C.act, C.dst
+    levels = [level]
+    while len(level):
+        edges = ranges(out_ptr[level], out_ptr[level + 1])
+        targets = dst[edges]
+        fresh = ~seen[targets]
+        edges, targets = edges[fresh], targets[fresh]
+        if not len(targets):
+            break
+        at = np.arange(len(targets), dtype=np.int64)
+        first[targets] = len(targets)
+        np.minimum.at(first, targets, at)
+        wins = first[targets] == at
+        level = targets[wins].astype(np.int64)
+        met = edges[wins]
+        parent[level] = src[met]
+        action[level] = act[met]
+        seen[level] = True
+        levels.append(level)
+    return Search(np.concatenate(levels), parent, action)
+
+
+def restrict(C: CompiledLTS, keep: BoolArray) -> CompiledLTS:
+    """The sub-world of the states ``keep`` marks, renumbered by index arrays.
+
+    The kept states keep their relative order (state ``i`` becomes the
+    number of kept states before it), so the transitions stay sorted and
+    are copied, not sorted again; a transition is kept when both its ends
+    are. Integer labels stay one array; probabilities and graph attributes
+    come along. ``C`` itself is returned when every state is kept.
+
+    Parameters
+    ----------
+    C : lts.CompiledLTS
+        The world.
+    keep : numpy.ndarray of bool
+        One flag per state.
+
+    Returns
+    -------
+    lts.CompiledLTS
+        The sub-world.
+
+    Notes
+    -----
+    ``O(n + m)``: two passes over the transitions and one over the states;
+    no Python object per state for integer labels (a list of the kept
+    labels otherwise), none per transition.
+
+    Examples
+    --------
+    >>> C = lts.compile(lts.from_transitions([(0, "a", 1), (1, "b", 0), (2, "c", 0)]))
+    >>> H = restrict(C, np.array([True, True, False]))
+    >>> H.states, H.src.tolist(), H.dst.tolist(), H.actions
+    ([0, 1], [0, 1], [1, 0], ['a', 'b', 'c'])
+    """
+    keep = np.asarray(keep, dtype=bool)
+    if bool(keep.all()):
+        return C
+    number = np.cumsum(keep, dtype=np.int64) - 1
+    edges = keep[C.src] & keep[C.dst]
+    kept = np.flatnonzero(keep)
+    st = C.states
+    labels: Any = (
+        IntegerStates(st.array[kept])
+        if isinstance(st, IntegerStates)
+        else list(map(st.__getitem__, kept.tolist()))
+    )
+    H = CompiledLTS(
+        labels,
+        C.actions,
+        number[C.src[edges]].astype(np.int32),
+        C.act[edges],
+        number[C.dst[edges]].astype(np.int32),
+        graph=dict(C.graph),
+        presorted=True,
+    )
+    if C.prob is not None:
+        H.prob = C.prob[edges]
+    return H
 
 
 def outcome_groups(
