@@ -236,7 +236,10 @@ class TestShortestWitnessesOnArrays:
         kept = [C.states[i] for i in np.flatnonzero(keep).tolist()]
         assert list(H.states) == kept
         expected = {(u, a, v) for u, v, a in G.edges(keys=True) if u in kept and v in kept}
-        got = {(H.states[s], H.actions[a], H.states[t]) for s, a, t in zip(H.src, H.act, H.dst)}
+        got = {
+            (H.states[s], H.actions[a], H.states[t])
+            for s, a, t in zip(H.src, H.act, H.dst, strict=True)
+        }
         assert got == expected
         goal = keep
         reaching = {x for x in G if any(nx.has_path(G, x, y) for y in kept)}
