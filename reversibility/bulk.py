@@ -84,7 +84,13 @@ def _member(queries: IntArray, keys: IntArray) -> BoolArray:
     """
     if len(keys) == 0 or len(queries) == 0:
         return np.zeros(len(queries), dtype=bool)
-    keys = np.sort(keys)
+    return _member_sorted(queries, np.sort(keys))
+
+
+def _member_sorted(queries: IntArray, keys: IntArray) -> BoolArray:
+    """:func:`_member` with ``keys`` already sorted."""
+    if len(keys) == 0 or len(queries) == 0:
+        return np.zeros(len(queries), dtype=bool)
     i = np.searchsorted(keys, queries)
     i[i == len(keys)] = 0
     return np.asarray(keys[i] == queries)
@@ -174,20 +180,42 @@ def _distances(C: CompiledLTS, metric: Any) -> _Distances | None:
 
 
 class Layout:
-    """Index arrays shared by both paths, each computed once and only when used."""
+    """Index arrays shared by both paths, each computed once and only when used.
+
+    The ``int64`` copies of the transitions and pairs are made on first use:
+    the fast path with exact returns reads the world's own ``int32`` arrays
+    in chunks and never needs them (their 16 bytes per transition would be
+    most of its peak).
+    """
 
     def __init__(self, C: CompiledLTS) -> None:
         self.C = C
         self.n = C.n_states
         self.k = max(C.n_actions, 1)
         self.m = C.n_transitions
-        self.src = C.src.astype(np.int64)
-        self.dst = C.dst.astype(np.int64)
-        ps, pa, ptr = C.pairs()
-        self.pair_src = ps.astype(np.int64)
-        self.pair_act = pa.astype(np.int64)
+        ptr = C.pairs().ptr
         self.pair_start = ptr[:-1]
         self.pair_size = np.diff(ptr)
+
+    @cached_property
+    def src(self) -> IntArray:
+        """The source of each transition, as ``int64``."""
+        return self.C.src.astype(np.int64)
+
+    @cached_property
+    def dst(self) -> IntArray:
+        """The target of each transition, as ``int64``."""
+        return self.C.dst.astype(np.int64)
+
+    @cached_property
+    def pair_src(self) -> IntArray:
+        """The source of each pair, as ``int64``."""
+        return self.C.pairs().src.astype(np.int64)
+
+    @cached_property
+    def pair_act(self) -> IntArray:
+        """The action of each pair, as ``int64``."""
+        return self.C.pairs().act.astype(np.int64)
 
     @cached_property
     def pair_of(self) -> IntArray:
@@ -197,12 +225,37 @@ class Layout:
     @cached_property
     def state_pair_ptr(self) -> IntArray:
         """CSR offsets of the pairs of each state (pairs are sorted by source)."""
-        return np.searchsorted(self.pair_src, np.arange(self.n + 1))
+        return np.searchsorted(self.C.pairs().src, np.arange(self.n + 1))
 
     @cached_property
     def pair_key(self) -> IntArray:
         """``source · k + action`` of each pair, ascending."""
         return self.pair_src * self.k + self.pair_act
+
+    def edge_keys(self, first: npt.NDArray[np.int32], second: npt.NDArray[np.int32]) -> IntArray:
+        """``first · n + second`` as ``int64``, built in place (one array, no temporary)."""
+        key = first.astype(np.int64)
+        key *= self.n
+        key += second
+        return key
+
+
+#: Transitions per chunk where the fast path streams over them (bounds its temporaries).
+CHUNK = 1 << 18
+
+
+def _member_chunked(L: Layout, keys: IntArray) -> BoolArray:
+    """Per transition ``(s, a, t)``: is ``s · n + t`` among the sorted ``keys``?
+
+    The queries are made a chunk at a time from the world's own arrays, so
+    the peak is the keys and one chunk, not a query array per transition.
+    """
+    C = L.C
+    found = np.empty(L.m, dtype=bool)
+    for lo in range(0, L.m, CHUNK):
+        hi = min(lo + CHUNK, L.m)
+        found[lo:hi] = _member_sorted(L.edge_keys(C.src[lo:hi], C.dst[lo:hi]), keys)
+    return found
 
 
 # --------------------------------------------------------------------------- fast
@@ -215,8 +268,8 @@ def fast_undoable(L: Layout, *, pooled: bool, exact: bool, hold: str) -> BoolArr
     otherwise ``X_e = {t}``; ``exact`` means the return must be ``s``
     itself, otherwise any state will do.
     """
-    n, src, dst = L.n, L.src, L.dst
     if not exact:
+        dst = L.dst
         # Any return lands in B(s, inf): an outcome is undoable iff it has
         # some enabled action (strongly: one action enabled at all of X).
         has_out = L.state_pair_ptr[1:] > L.state_pair_ptr[:-1]
@@ -239,17 +292,24 @@ def fast_undoable(L: Layout, *, pooled: bool, exact: bool, hold: str) -> BoolArr
     # The transition e = (s, a, t) asks about returns t -> s; the keys are
     # written as the (s, t) they answer, so the queries s·n + t come in
     # nearly ascending order (see _member).
-    query = src * n + dst
+    C = L.C
     if hold == "weak":
         # Some transition t -> s, with any label: an edge x -> y answers (y, x).
-        back = _member(query, dst * n + src)
+        keys = L.edge_keys(C.dst, C.src)
+        keys.sort()
+        back = _member_chunked(L, keys)
+        del keys
         return segment_any(back, L.pair_start)[L.pair_of] if pooled else back
     # Strong and exact: some ā with post(t, ā) = {s}. A singleton pair
     # (x, ā) with post {y} answers (y, x).
     single = np.flatnonzero(L.pair_size == 1)
-    s_key = dst[L.pair_start[single]] * n + L.pair_src[single]
+    at = L.pair_start[single]
+    s_key = L.edge_keys(C.dst[at], C.src[at])
+    del at
     if not pooled:
-        return _member(query, s_key)
+        s_key.sort()
+        return _member_chunked(L, s_key)
+    query = L.edge_keys(C.src, C.dst)
     order = np.argsort(s_key)
     s_key, s_act = s_key[order], L.pair_act[single][order]
     ok = np.zeros(len(L.pair_size), dtype=bool)
