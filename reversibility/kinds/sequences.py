@@ -109,12 +109,14 @@ def _classify_world(C: CompiledLTS, d: Definition, graph: nx.MultiDiGraph | None
     balls: dict[int, BoolArray] = {}
     reach: dict[int, BoolArray] = {}
     values: list[bool] = []
+    # With ε = inf every ball is every state: one ball (and one search back) for all sources.
+    every = ball_mask(C, 0, d.metric, d.eps) if math.isinf(d.eps) else None
     for k, s in enumerate(ps.tolist()):
-        ball = balls.get(s)
+        ball = balls.get(s) if every is None else every
         if ball is None:
             ball = balls[s] = ball_mask(C, s, d.metric, d.eps)
 
-        def reach_of(s: int = s, ball: BoolArray = ball) -> BoolArray:
+        def reach_of(s: int = s if every is None else -1, ball: BoolArray = ball) -> BoolArray:
             r = reach.get(s)
             if r is None:
                 r = reach[s] = reach_mask(C, ball)

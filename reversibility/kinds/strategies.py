@@ -89,10 +89,13 @@ def _classify_world(C: CompiledLTS, d: Definition, graph: nx.MultiDiGraph | None
     dst = C.dst.tolist()
     solved: dict[int, BoolArray] = {}
     values = []
+    # With ε = inf every ball is every state: one game serves every source.
+    same = math.isinf(d.eps)
     for k, s in enumerate(ps.tolist()):
-        win = solved.get(s)
+        key = -1 if same else s
+        win = solved.get(key)
         if win is None:
-            win = solved[s] = solve(mdp, ball_mask(C, s, d.metric, d.eps), d.hold)[0]
+            win = solved[key] = solve(mdp, ball_mask(C, s, d.metric, d.eps), d.hold)[0]
         groups = outcome_groups(C, dst[ptr[k] : ptr[k + 1]], d.metric, d.eps_prime)
         values.append(verdict(groups, win.__getitem__, d.hold, d.pair))
     return np.asarray(values, dtype=bool)

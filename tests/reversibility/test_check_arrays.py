@@ -11,6 +11,7 @@ read.
 
 from __future__ import annotations
 
+import math
 import tracemalloc
 from collections import deque
 from typing import Any
@@ -343,3 +344,27 @@ class TestTheReportKeepsArrays:
             report.irreversible = ()  # type: ignore[misc]
         with pytest.raises(ValueError, match="read-only"):
             report.codes[0] = 1
+
+
+class TestAnInfiniteBall:
+    """With ``ε = inf`` every ball is every state: one search serves every source."""
+
+    @given(worlds(max_transitions=12), st.sampled_from([0.0, 1.0, math.inf]))
+    @settings(max_examples=40)
+    def test_sequences_and_strategies_with_a_metric(
+        self, G: nx.MultiDiGraph, eps_prime: float
+    ) -> None:
+        def metric(x: Any, y: Any) -> float:
+            return float(abs(hash(x) % 7 - hash(y) % 7))
+
+        for options in (
+            {"reverses": "sequences", "hold": "weak"},
+            {"reverses": "sequences", "hold": "strong", "max_length": 2},
+            {"reverses": "strategies", "hold": "weak"},
+            {"reverses": "strategies", "hold": "strong"},
+            {"reverses": "strategies", "hold": "strong-cyclic"},
+        ):
+            for pair in ("strong", "weak"):
+                asked = {**options, "pair": pair, "metric": metric, "eps": math.inf}
+                asked["eps_prime"] = eps_prime
+                assert rv.classify(G, **asked) == rv.classify_reference(G, **asked)
