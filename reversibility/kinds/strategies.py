@@ -52,6 +52,7 @@ from reversibility._kernels import (
     outcome_groups,
     pair_outcomes,
     pair_verdicts,
+    ranges,
     same_component,
     scc_labels,
     verdict,
@@ -143,7 +144,11 @@ def _component_games(
     comps: npt.NDArray[np.int32],
     d: Definition,
 ) -> BoolArray:
-    """The games of the components ``comps``, all targets at once: who wins, per transition."""
+    """The games of the components ``comps``, all targets at once: who wins, per transition.
+
+    Python lists are made for one component at a time (its games and
+    bitsets), never for the whole world.
+    """
     ps, _, ptr = C.pairs()
     won = np.zeros(C.n_transitions, dtype=bool)
     order = np.argsort(labels, kind="stable")
@@ -156,38 +161,40 @@ def _component_games(
     kept_pairs, kept_by_comp = kept_pairs[korder], kept_by_comp[korder]
     kfirst = np.searchsorted(kept_by_comp, comps, "left")
     klast = np.searchsorted(kept_by_comp, comps, "right")
-    ptr_l, dst_l, ps_l = ptr.tolist(), C.dst.tolist(), ps.tolist()
-    aim = targets.tolist()
+    local = np.full(C.n_states, -1, dtype=np.int64)  # a state's place in its component
+    out_ptr, dst = C.out_ptr, C.dst
     for lo, hi, klo, khi in zip(
         first.tolist(), last.tolist(), kfirst.tolist(), klast.tolist(), strict=True
     ):
-        members = order[lo:hi].tolist()
-        pos = {x: i for i, x in enumerate(members)}
-        bit: dict[int, int] = {}
-        for x in members:
-            if aim[x]:
-                bit[x] = len(bit)
-        unit = [1 << bit[x] if x in bit else 0 for x in members]
+        members = order[lo:hi]
+        local[members] = np.arange(len(members))
+        aim = targets[members]
+        bit = np.cumsum(aim) - 1  # the bit of each target, in member order
+        unit = [1 << b if t else 0 for b, t in zip(bit.tolist(), aim.tolist(), strict=True)]
+        pairs = kept_pairs[klo:khi]
+        # Kept pairs stay in the component: every outcome has a local index.
+        outs = local[dst[ranges(ptr[pairs], ptr[pairs + 1])]].tolist()
+        ends = np.cumsum(ptr[pairs + 1] - ptr[pairs])
+        begins = ends - (ptr[pairs + 1] - ptr[pairs])
         games = [
-            (pos[ps_l[p]], [pos[t] for t in dst_l[ptr_l[p] : ptr_l[p + 1]]])
-            for p in kept_pairs[klo:khi].tolist()
+            (i, outs[c0:c1])
+            for i, c0, c1 in zip(
+                local[ps[pairs]].tolist(), begins.tolist(), ends.tolist(), strict=True
+            )
         ]
         wins = _bitsets(unit, games, d.hold)
-        # The transitions of the component's sources: outcome x wins back to s?
-        for s in members:
-            b = bit.get(s)
-            if b is None:
-                continue
-            lo_e, hi_e = ptr_l[_first_pair(ps, s)], ptr_l[_first_pair(ps, s + 1)]
-            for e in range(lo_e, hi_e):
-                x = dst_l[e]
-                i = pos.get(x)
-                won[e] = i is not None and bool((wins[i] >> b) & 1)
+        # The transitions of the component's targets: does outcome x win back to s?
+        sources = members[aim]
+        edges = ranges(out_ptr[sources], out_ptr[sources + 1])
+        if len(edges):
+            owner = np.repeat(bit[aim], out_ptr[sources + 1] - out_ptr[sources]).tolist()
+            x = dst[edges]
+            at = np.where(labels[x] == labels[members[0]], local[x], -1).tolist()
+            won[edges] = [
+                i >= 0 and bool((wins[i] >> b) & 1) for i, b in zip(at, owner, strict=True)
+            ]
+        local[members] = -1
     return won
-
-
-def _first_pair(ps: npt.NDArray[np.int32], s: int) -> int:
-    return int(np.searchsorted(ps, s, "left"))
 
 
 def _bitsets(unit: list[int], games: list[tuple[int, list[int]]], hold: str) -> list[int]:
