@@ -248,13 +248,18 @@ def reach_mask(C: CompiledLTS, goal: BoolArray) -> BoolArray:
     if not len(level) or C.n_transitions == 0:
         return seen
     in_ptr, in_src = C.in_ptr, C.in_src
+    stamp = np.zeros(C.n_states, dtype=np.int64)
     while len(level):
         found = in_src[ranges(in_ptr[level], in_ptr[level + 1])]
         found = found[~seen[found]]
         if not len(found):
             break
         seen[found] = True
-        level = np.unique(found)  # each state expands once
+        # Each state expands once: of its repeats, the one whose position
+        # the stamp kept (whichever write was last) stays. No sort.
+        at = np.arange(len(found), dtype=np.int64)
+        stamp[found] = at
+        level = found[stamp[found] == at]
     return seen
 
 
