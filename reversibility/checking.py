@@ -260,6 +260,14 @@ class CheckReport:
     n_states: int
     n_transitions: int
     world: CompiledLTS
+    _codes: npt.NDArray[np.int8]
+    _position: IntArray
+    _parent: npt.NDArray[np.int32]
+    _via: npt.NDArray[np.int32]
+    _starts: IntArray
+    _frontier: IntArray
+    _keys: IntArray | None
+    _built: dict[Any, Any]
 
     def __init__(
         self,
@@ -334,7 +342,7 @@ class CheckReport:
         if built is None:
             st = self.world.states
             built = self._built[name] = frozenset(map(st.__getitem__, indices.tolist()))
-        return built  # type: ignore[no-any-return]
+        return built
 
     def _ordered(self, code: int, limit: int | None = None) -> IntArray:
         """The pairs with verdict ``code`` in breadth-first order (the first ``limit`` of them)."""
@@ -360,7 +368,7 @@ class CheckReport:
         built = self._built.get(code)
         if built is None:
             built = self._built[code] = self._labels(self._ordered(code))
-        return built  # type: ignore[no-any-return]
+        return built
 
     def _count(self, code: int) -> int:
         return int(np.count_nonzero(self._codes == code))
