@@ -73,12 +73,59 @@ def _half(rng: np.random.Generator, n: int, m: int) -> tuple[Any, Any, Any]:
     return src, act, dst
 
 
-def half_reachable_world(m: int, *, seed: int, prob: bool = False) -> lts.CompiledLTS:
-    """A world of about ``m`` transitions, half of them out of reach of state 0 (see above)."""
+def _blocks(rng: np.random.Generator, n: int, m: int, size: int) -> tuple[Any, Any, Any]:
+    """``m`` transitions over ``0..n-1`` in strongly connected blocks of ``size`` states.
+
+    A cycle through each block, a tree of transitions from block to later
+    block (so that state 0 reaches every block), then random transitions:
+    seven in ten inside a block (half of them with a return), the rest to
+    the same or a later block. Blocks are the components: nothing leads
+    back to an earlier block.
+    """
+    x = np.arange(n)
+    block = x // size
+    first = block * size
+    last = np.minimum(first + size, n)
+    cycle = np.where(x + 1 < last, x + 1, first)
+    nb = int(block[-1]) + 1
+    child = np.arange(1, nb)
+    parent = (rng.random(nb - 1) * child).astype(np.int64)
+    tree_src = parent * size + rng.integers(0, size, nb - 1) % np.maximum(
+        np.minimum(size, n - parent * size), 1
+    )
+    tree_dst = child * size
+    extra = max(int((m - n - (nb - 1)) / 1.35), 0)
+    s = rng.integers(0, n, extra)
+    inside = rng.random(extra) < 0.7
+    span = last[s] - first[s]
+    t_in = first[s] + rng.integers(0, 1 << 30, extra) % span
+    later = np.minimum(block[s] + rng.integers(0, 3, extra), nb - 1)
+    t_out = np.minimum(later * size + rng.integers(0, size, extra), n - 1)
+    t = np.where(inside, t_in, t_out)
+    back = inside & (rng.random(extra) < 0.5)
+    src = np.concatenate([x, tree_src, s, t[back]])
+    dst = np.concatenate([cycle, tree_dst, t, s[back]])
+    act = rng.integers(0, N_ACTIONS, len(src))
+    return src, act, dst
+
+
+def half_reachable_world(
+    m: int, *, seed: int, prob: bool = False, block: int | None = None
+) -> lts.CompiledLTS:
+    """A world of about ``m`` transitions, half of them out of reach of state 0 (see above).
+
+    With ``block``, the components have ``block`` states each
+    (:func:`_blocks`); otherwise each half is one random world, most of it
+    one strongly connected component.
+    """
     rng = np.random.default_rng(seed)
     n = max(m // 8, 2)
-    s1, a1, d1 = _half(rng, n, m // 2)
-    s2, a2, d2 = _half(rng, n, m // 2)
+    if block is None:
+        s1, a1, d1 = _half(rng, n, m // 2)
+        s2, a2, d2 = _half(rng, n, m // 2)
+    else:
+        s1, a1, d1 = _blocks(rng, n, m // 2, block)
+        s2, a2, d2 = _blocks(rng, n, m // 2, block)
     into = rng.random(len(d2)) < 0.1
     d2 = np.where(into, rng.integers(0, n, len(d2)), d2 + n)
     C = lts.CompiledLTS.from_arrays(
@@ -236,10 +283,14 @@ def measure(folder: str, question: str) -> dict[str, Any]:
     }
 
 
-def run_memory(m: int, questions: list[str], *, seed: int) -> None:
-    C = half_reachable_world(m, seed=seed, prob=True)
+def run_memory(m: int, questions: list[str], *, seed: int, block: int | None) -> None:
+    C = half_reachable_world(m, seed=seed, prob=True, block=block)
+    from reversibility._kernels import scc_labels
+
+    largest = int(np.bincount(scc_labels(C)).max())
     print(
-        f"world: {C.n_states} states, {C.n_transitions} transitions; "
+        f"world: {C.n_states} states, {C.n_transitions} transitions, largest component "
+        f"{largest} states; "
         f"arrays {C.nbytes / C.n_transitions:.1f} B/transition with the backward index; "
         f"load average {_load()}"
     )
@@ -285,6 +336,12 @@ def main(argv: list[str] | None = None) -> None:
     mem.add_argument("--sizes", type=int, nargs="+", default=[1_000_000, 10_000_000])
     mem.add_argument("--questions", nargs="+", default=list(QUESTIONS), choices=QUESTIONS)
     mem.add_argument("--seed", type=int, default=0)
+    mem.add_argument(
+        "--block",
+        type=int,
+        default=None,
+        help="components of this many states (default: one random world per half)",
+    )
     inner = sub.add_parser("_measure")
     inner.add_argument("folder")
     inner.add_argument("question")
@@ -298,7 +355,7 @@ def main(argv: list[str] | None = None) -> None:
                 m, args.definitions, seed=args.seed, repeat=args.repeat, witnesses=args.witnesses
             )
         else:
-            run_memory(m, args.questions, seed=args.seed)
+            run_memory(m, args.questions, seed=args.seed, block=args.block)
 
 
 if __name__ == "__main__":
