@@ -29,6 +29,7 @@ import numpy.typing as npt
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu, spsolve
 
+from reversibility._kernels import ranges
 from reversibility.errors import ConvergenceError
 from reversibility.probability._arrays import Mdp
 from reversibility.probability._fixpoints import (
@@ -42,6 +43,7 @@ from reversibility.probability._fixpoints import (
 __all__ = [
     "ABOVE_ZERO",
     "BELOW_ONE",
+    "ROUNDING_ALLOWANCE",
     "Reach",
     "batched_within",
     "min_expected_time",
@@ -61,6 +63,8 @@ FLOAT_ALLOWANCE = 1e-15
 #: Policy iteration for expected times switches an action only when it gains
 #: more than this, relative to the value (rounding must not make it cycle).
 IMPROVEMENT_TOLERANCE = 1e-12
+#: The unit roundoff of float64 (half the distance from 1 to the next float).
+UNIT_ROUNDOFF = 2.0**-53
 #: The largest float below 1 and the smallest above 0: a numeric value is
 #: clipped into ``[ABOVE_ZERO, BELOW_ONE]``, since exactly 0 and 1 are the fixpoints' to say.
 BELOW_ONE = float(np.nextafter(1.0, 0.0))
@@ -289,17 +293,24 @@ def _certified_policy_iteration(
 
 
 def solve_reach_within(mdp: Mdp, target: BoolArray, k: int, *, want_policy: bool) -> Reach:
-    """``max P[reach target within k steps]`` by ``k`` steps of backward induction.
+    """``max P[reach target within k steps]`` by backward induction, stopped when stationary.
 
     The sets of probability 0 (no path of at most ``k`` steps) and 1 (the
     strong attractor reached in at most ``k`` steps) are kept exactly
-    alongside, so rounding cannot move a value onto or off 0 or 1.
+    alongside, so rounding cannot move a value onto or off 0 or 1. A step
+    that changes none of the values and neither set leaves the next step the
+    same inputs, so every later step would repeat it bit for bit: the loop
+    stops there, with exactly the values of ``k`` steps, after at most
+    ``min(k, s)`` steps for ``s`` the step at which the floats settle.
+    ``policy_pair`` then lists the choices of the steps done; the last
+    one holds for every step beyond.
     """
     P = mdp.matrix()
     V = target.astype(np.float64)
     reach, sure = target.copy(), target.copy()
     policies: list[dict[int, int]] = []
-    for _ in range(k):
+    steps = 0
+    while steps < k:
         q = P @ V
         V_new = mdp.best_per_state(q, 0.0)
         if want_policy:
@@ -307,21 +318,38 @@ def solve_reach_within(mdp: Mdp, target: BoolArray, k: int, *, want_policy: bool
             pick = np.flatnonzero((q >= best) & (best > 0) & ~target[mdp.ps])
             states, first = np.unique(mdp.ps[pick], return_index=True)
             policies.append(dict(zip(states.tolist(), pick[first].tolist(), strict=True)))
-        reach_pairs = mdp.any_outcome(reach[mdp.dst])
-        sure_pairs = mdp.all_outcomes(sure[mdp.dst])
-        reach = reach.copy()
-        reach[mdp.ps[reach_pairs]] = True
-        sure = sure.copy()
-        sure[mdp.ps[sure_pairs]] = True
-        V = np.where(target, 1.0, V_new)
+        reach_new = reach.copy()
+        reach_new[mdp.ps[mdp.any_outcome(reach[mdp.dst])]] = True
+        sure_new = sure.copy()
+        sure_new[mdp.ps[mdp.all_outcomes(sure[mdp.dst])]] = True
+        V_new = np.where(target, 1.0, V_new)
+        steps += 1
+        stationary = (
+            np.array_equal(V_new, V)
+            and np.array_equal(reach_new, reach)
+            and np.array_equal(sure_new, sure)
+        )
+        V, reach, sure = V_new, reach_new, sure_new
+        if stationary:
+            break
     V = np.where(sure, 1.0, np.where(reach, np.clip(V, ABOVE_ZERO, BELOW_ONE), 0.0))
-    return Reach(V, 0.0, k, "finite-horizon", policies if want_policy else None)
+    bound = ROUNDING_ALLOWANCE if np.any(reach & ~sure) else 0.0
+    return Reach(V, bound, steps, "finite-horizon", policies if want_policy else None)
 
 
 def min_expected_time(
     mdp: Mdp, one: BoolArray, target: BoolArray, choice: IndexArray
-) -> tuple[FloatArray, IndexArray, int]:
-    """Policy iteration for the stochastic shortest path inside the probability-1 region."""
+) -> tuple[FloatArray, IndexArray, int, float]:
+    """Policy iteration for the stochastic shortest path inside the probability-1 region.
+
+    Returns the expected times of the region's non-target states, the final
+    policy, the rounds, and an a-posteriori bound of the final evaluation:
+    for ``σ``'s exact times ``t_σ = (I - P_σ)^{-1} 1`` and the residual ``r =
+    1 + P_σ t - t`` of the float answer ``t``, ``t - t_σ = -(I - P_σ)^{-1} r``,
+    so ``|t - t_σ| ≤ ‖r‖ t_σ ≤ ‖r‖ t / (1 - ‖r‖)``. The residual is computed
+    from differences ``t_y - t_x`` (small where the times are close), plus a
+    rounding allowance for that computation.
+    """
     region = one & ~target
     rs = np.flatnonzero(region)
     local = np.full(mdp.n, -1, dtype=np.int64)
@@ -341,19 +369,43 @@ def min_expected_time(
         current = q[pairs]
         better = best < current - IMPROVEMENT_TOLERANCE * np.maximum(1.0, current)
         if not better.any():
-            return t, choice, iterations
+            return t, choice, iterations, _time_bound(mdp, pairs, rs, local, t)
         # Switch each improving state to its first pair attaining the minimum.
         cand = np.flatnonzero(allowed & (q <= best[row]) & better[row])
         states, first = np.unique(mdp.ps[cand], return_index=True)
         choice[states] = cand[first]
 
 
+def _time_bound(
+    mdp: Mdp, pairs: IndexArray, rs: IndexArray, local: IndexArray, t: FloatArray
+) -> float:
+    """The bound of :func:`min_expected_time`'s answer ``t`` for the policy ``pairs``."""
+    e = ranges(mdp.ptr[pairs], mdp.ptr[pairs + 1])
+    owner = np.repeat(np.arange(len(pairs)), mdp.n_out[pairs])
+    dst = local[mdp.dst[e]]
+    t_dst = np.where(dst >= 0, t[np.maximum(dst, 0)], 0.0)  # 0 at the targets
+    p = mdp.probabilities[e]
+    diff = p * (t_dst - t[owner])
+    residual = 1.0 + np.bincount(owner, weights=diff, minlength=len(pairs))
+    # The probabilities' own rounded sum, and the rounding of the differences,
+    # products and sums above (a few units in the last place of each term).
+    defect = 1.0 - np.bincount(owner, weights=p, minlength=len(pairs))
+    size = np.bincount(owner, weights=np.abs(diff), minlength=len(pairs))
+    k = mdp.n_out[pairs] + 3
+    rho = np.abs(residual) + np.abs(defect) * t + 2 * UNIT_ROUNDOFF * k * (1.0 + size + t)
+    worst = float(rho.max(initial=0.0))
+    if worst >= 1.0:
+        return math.inf
+    return max(worst * float(t.max(initial=0.0)) / (1.0 - worst), ROUNDING_ALLOWANCE)
+
+
 def batched_within(sub: Mdp, targets: IndexArray, k: int) -> FloatArray:
     """``max P[reach {t_j} within k]`` for every state and every target ``t_j`` at once.
 
-    The backward induction of :func:`_solve_reach_within` on a matrix of
+    The backward induction of :func:`solve_reach_within` on a matrix of
     right-hand sides, one column per target, with the exact 0 and 1 sets
-    carried alongside as matrices too.
+    carried alongside as matrices too, stopped as it is when a step changes
+    nothing (the later steps would repeat it exactly).
     """
     P = sub.matrix()
     hits = P.copy()
@@ -372,9 +424,16 @@ def batched_within(sub: Mdp, targets: IndexArray, k: int) -> FloatArray:
         return out
 
     for _ in range(k):
-        V_new = best(P @ V, np.maximum, 0.0)
-        reach = reach | best((hits @ reach.astype(np.float64)) > 0, np.logical_or, False)
-        sure = sure | best((hits @ sure.astype(np.float64)) == out_degree, np.logical_or, False)
-        V = np.where(is_target, 1.0, V_new)
+        V_new = np.where(is_target, 1.0, best(P @ V, np.maximum, 0.0))
+        reach_new = reach | best((hits @ reach.astype(np.float64)) > 0, np.logical_or, False)
+        sure_new = sure | best((hits @ sure.astype(np.float64)) == out_degree, np.logical_or, False)
+        stationary = (
+            np.array_equal(V_new, V)
+            and np.array_equal(reach_new, reach)
+            and np.array_equal(sure_new, sure)
+        )
+        V, reach, sure = V_new, reach_new, sure_new
+        if stationary:
+            break
     clipped = np.clip(V, ABOVE_ZERO, BELOW_ONE)
     return np.where(sure, 1.0, np.where(reach, clipped, 0.0))

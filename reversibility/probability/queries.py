@@ -20,8 +20,7 @@ and leaves the rest to the sound solvers (``probability._solvers``).
 from __future__ import annotations
 
 import math
-from collections.abc import Hashable, Iterable
-from types import MappingProxyType
+from collections.abc import Hashable, Iterable, Iterator, Mapping
 from typing import Any
 
 import networkx as nx
@@ -33,7 +32,7 @@ from lts._validate import require_hashable, require_state
 from lts.compiled import CompiledLTS
 from reversibility._kernels import check_targets, compiled, ranges, scc_labels, state_mask
 from reversibility.definition import check_budget, check_length, check_precision
-from reversibility.errors import check_option
+from reversibility.errors import OptionError, check_option
 from reversibility.probability._arrays import Mdp, checked_mdp
 from reversibility.probability._fixpoints import (
     choice_towards,
@@ -43,6 +42,7 @@ from reversibility.probability._fixpoints import (
 from reversibility.probability._solvers import (
     ABOVE_ZERO,
     BELOW_ONE,
+    ROUNDING_ALLOWANCE,
     batched_within,
     min_expected_time,
     solve_reach,
@@ -74,6 +74,59 @@ BATCH_COLUMNS = 256
 DEFAULT_PRECISION = 1e-9
 #: The iteration budget of interval iteration before it gives up (and says so).
 DEFAULT_MAX_ITERATIONS = 1_000_000
+
+
+def _check_precision(precision: Any) -> float:
+    """``check_precision``, and refuse a precision the rounding allowance alone exceeds."""
+    eps = check_precision(precision)
+    if eps <= ROUNDING_ALLOWANCE:
+        raise OptionError(
+            f"precision={precision!r} can never be met: every numeric bound carries a rounding "
+            f"allowance of {ROUNDING_ALLOWANCE:g}, so the precision must be greater than "
+            f"{ROUNDING_ALLOWANCE:g}"
+        )
+    return eps
+
+
+class _HorizonPolicy(Mapping[tuple[int, Hashable], Hashable]):
+    """``(steps_left, state) -> action`` for a bounded horizon, read-only.
+
+    ``steps[i]`` is the choice with ``i + 1`` steps to go; backward induction
+    stopped at a stationary step, so the last entry holds for every number of
+    steps up to ``k`` beyond it (nothing is stored per step).
+    """
+
+    def __init__(self, steps: list[dict[Hashable, Hashable]], k: int) -> None:
+        self._steps = steps
+        self._k = k
+
+    def _step(self, left: Any) -> dict[Hashable, Hashable]:
+        if (
+            isinstance(left, bool)
+            or not isinstance(left, int | np.integer)
+            or not 1 <= left <= self._k
+        ):
+            raise KeyError(left)
+        return self._steps[min(int(left), len(self._steps)) - 1]
+
+    def __getitem__(self, key: tuple[int, Hashable]) -> Hashable:
+        if not isinstance(key, tuple) or len(key) != 2:
+            raise KeyError(key)
+        return self._step(key[0])[key[1]]
+
+    def __iter__(self) -> Iterator[tuple[int, Hashable]]:
+        for left in range(1, self._k + 1):
+            for x in self._steps[min(left, len(self._steps)) - 1]:
+                yield left, x
+
+    def __len__(self) -> int:
+        if not self._steps:
+            return 0
+        done = sum(len(step) for step in self._steps)
+        return done + (self._k - len(self._steps)) * len(self._steps[-1])
+
+    def __repr__(self) -> str:
+        return f"<policy over {self._k} steps: {len(self)} choices>"
 
 
 def _policy_labels(C: CompiledLTS, choice: Any) -> StateMapping:
@@ -277,7 +330,7 @@ def return_probability(
     mdp = checked_mdp(C)
     target = state_mask(C, check_targets(C, targets))
     k = check_length("within", within, required=False)
-    eps = check_precision(precision)
+    eps = _check_precision(precision)
     budget = check_budget(max_iterations, name="max_iterations")
     use_pi = check_option("method", method, METHODS) == "auto"
     if k is not None:
@@ -285,14 +338,12 @@ def return_probability(
         pol: Any = None
         if policy:
             pa = C.pairs()[1]
-            pol = MappingProxyType(
-                {
-                    (left, C.states[x]): C.actions[int(pa[p])]
-                    for left, step in enumerate(res.policy_pair, start=1)
-                    for x, p in step.items()
-                }
-            )
-        return StateValues(res.values, C.states, 0.0, res.method, res.iterations, pol)
+            steps = [
+                {C.states[x]: C.actions[int(pa[p])] for x, p in step.items()}
+                for step in res.policy_pair
+            ]
+            pol = _HorizonPolicy(steps, k)
+        return StateValues(res.values, C.states, res.bound, res.method, res.iterations, pol)
     res = solve_reach(
         mdp,
         target,
@@ -381,12 +432,12 @@ def expected_return_time(
     choice = choice_towards(mdp, usable, pred, one & ~target)
     values = np.where(target, 0.0, np.where(one, 0.0, math.inf))
     region = np.flatnonzero(one & ~target)
-    iterations = 0
+    iterations, bound = 0, 0.0
     if len(region):
-        values[region], choice, iterations = min_expected_time(mdp, one, target, choice)
+        values[region], choice, iterations, bound = min_expected_time(mdp, one, target, choice)
     pol = _policy_labels(C, np.where(one & ~target, choice, -1)) if policy else None
     method = "policy-iteration" if len(region) else "fixpoint"
-    return StateValues(values, C.states, 0.0, method, iterations, pol)
+    return StateValues(values, C.states, bound, method, iterations, pol)
 
 
 def reversibility_probability(
@@ -469,7 +520,7 @@ def reversibility_probability(
     C = compiled(G)
     mdp = checked_mdp(C)
     k = check_length("within", within, required=False)
-    eps = check_precision(precision)
+    eps = _check_precision(precision)
     budget = check_budget(max_iterations, name="max_iterations")
     use_pi = check_option("method", method, METHODS) == "auto"
     values = np.zeros(mdp.n_pairs)
@@ -501,6 +552,8 @@ def reversibility_probability(
             for lo_b in range(0, len(here), BATCH_COLUMNS):
                 block = here[lo_b : lo_b + BATCH_COLUMNS]
                 back = batched_within(sub, local[block], k)
+                if np.any((back > 0.0) & (back < 1.0)):
+                    bound = ROUNDING_ALLOWANCE
                 for j, s in enumerate(block.tolist()):
                     _pairs_of_source(mdp, values, s, comp, local, back[:, j])
             continue
@@ -592,7 +645,8 @@ def pair_return_probability(
     here = np.flatnonzero(C.act[lo:hi] == j) + lo
     if len(here) == 0:
         return 0.0
-    back = return_probability(C, {s}, precision=precision).array
+    eps = _check_precision(precision)
+    back = return_probability(C, {s}, precision=eps).array
     ts = C.dst[here]
     r = back[ts]
     r[ts == i] = 1.0

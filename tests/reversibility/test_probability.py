@@ -135,6 +135,14 @@ def with_probabilities(G, data):
     return G
 
 
+def C_matrix(C):
+    """The ``pairs × states`` matrix of a compiled world's probabilities."""
+    import scipy.sparse as sp
+
+    ps, _, ptr = C.pairs()
+    return sp.csr_matrix((C.prob, C.dst, ptr), shape=(len(ps), C.n_states))
+
+
 def mdp_from(edges):
     G = lts.from_transitions([])
     for s, a, t, p in edges:
@@ -372,6 +380,126 @@ class TestWithin:
         r = rv.return_probability(G, {2}, within=2, policy=True)
         # (steps left, state) -> action: with 1 step left {1: "b"}, with 2 {0: "a", 1: "b"}
         assert r[0] == 1.0 and dict(r.policy) == {(1, 1): "b", (2, 0): "a", (2, 1): "b"}
+
+
+class TestStationaryHorizons:
+    """Item 4: a bounded horizon stops as soon as the values stop changing."""
+
+    def three_states(self):
+        return mdp_from([("s", "a", "t", 0.5), ("s", "a", "s", 0.5), ("t", "b", "s", 1.0)])
+
+    def test_a_huge_horizon_on_three_states_answers(self):
+        # 10**6 steps used to cost 36 s; the values are stationary after a few dozen.
+        G = mdp_from([("s", "a", "t", 0.5), ("s", "a", "u", 0.5), ("t", "b", "s", 1.0)])
+        r = rv.return_probability(G, {"s"}, within=10**6)
+        assert r.iterations < 1000
+        assert dict(r) == {"s": 1.0, "t": 1.0, "u": 0.0}
+
+    @pytest.mark.parametrize("k", [0, 1, 2, 7, 40, 200])
+    def test_the_values_are_those_of_every_step(self, k):
+        # Slow convergence to 1/2: iterating k times and stopping early agree bit for bit.
+        G = mdp_from(
+            [
+                ("x", "a", "y", 0.75),
+                ("x", "a", "goal", 0.125),
+                ("x", "a", "hole", 0.125),
+                ("y", "b", "x", 1.0),
+                ("y", "c", "hole", 1.0),
+            ]
+        )
+        C = lts.compile(G)
+        P = C_matrix(C)
+        ps, _, _ = C.pairs()
+        goal = C.state_index("goal")
+        V = np.zeros(C.n_states)
+        V[goal] = 1.0
+        for _ in range(k):
+            q = P @ V
+            new = np.zeros(C.n_states)
+            np.maximum.at(new, ps, q)
+            V = np.where(np.arange(C.n_states) == goal, 1.0, new)
+        r = rv.return_probability(C, {"goal"}, within=k)
+        assert r.array.tolist() == V.tolist()
+
+    def test_a_trillion_steps_of_all_pairs_answer(self):
+        G = mdp_from(
+            [
+                ("x", "a", "y", 0.75),
+                ("x", "a", "x", 0.125),
+                ("x", "a", "hole", 0.125),
+                ("y", "b", "x", 1.0),
+            ]
+        )
+        p = rv.reversibility_probability(G, within=10**12)
+        q = rv.reversibility_probability(G)
+        for pair, value in p.items():
+            assert abs(value - q[pair]) <= 1e-12, pair
+
+    def test_the_policy_of_a_huge_horizon_is_the_stationary_one(self):
+        G = mdp_from([(0, "a", 1, 1.0), (1, "b", 2, 1.0), (1, "c", 1, 1.0)])
+        r = rv.return_probability(G, {2}, within=10**9, policy=True)
+        assert r.policy[10**9, 0] == "a" and r.policy[10**9, 1] == "b"
+        assert r.policy[1, 1] == "b" and (1, 0) not in r.policy
+        assert len(r.policy) == 2 * 10**9 - 1
+        with pytest.raises(KeyError):
+            r.policy[10**9 + 1, 0]
+
+
+class TestPrecisionFloor:
+    """Item 5: a precision at or below the rounding allowance can never be met."""
+
+    @pytest.mark.parametrize("precision", [1e-15, 1e-14, 1e-300])
+    def test_refused_at_once_naming_the_smallest_accepted(self, precision):
+        G = mdp_from([("x", "go", "y", 1.0), ("y", "go", "x", 0.5), ("y", "go", "goal", 0.5)])
+        for ask in (
+            lambda: rv.return_probability(G, {"goal"}, precision=precision),
+            lambda: rv.reversibility_probability(G, precision=precision),
+            lambda: rv.probability.pair_return_probability(G, "x", "go", precision=precision),
+        ):
+            with pytest.raises(OptionError, match=r"greater than 1e-14"):
+                ask()
+
+    def test_just_above_the_floor_is_accepted(self):
+        G = mdp_from([("x", "go", "goal", 0.5), ("x", "go", "hole", 0.5)])
+        assert rv.return_probability(G, {"goal"}, precision=2e-14)["x"] == 0.5
+
+
+class TestRoundingIsReported:
+    """Item 19: answers found by floating-point arithmetic report its allowance."""
+
+    def test_bounded_horizons_report_the_rounding_allowance(self):
+        G = mdp_from([("x", "a", "goal", 0.1), ("x", "a", "x", 0.9)])
+        r = rv.return_probability(G, {"goal"}, within=30)
+        exact = 1 - Fraction(9, 10) ** 30
+        assert r.bound > 0.0
+        assert abs(Fraction(r["x"]) - exact) <= Fraction(r.bound)
+        H = mdp_from(
+            [
+                ("x", "a", "y", 0.75),
+                ("x", "a", "hole", 0.25),
+                ("y", "b", "x", 0.5),
+                ("y", "b", "y", 0.5),
+            ]
+        )
+        p = rv.reversibility_probability(H, within=3)
+        assert p["x", "a"] == 0.75 * 0.875 and p.bound > 0.0
+
+    def test_expected_times_report_a_bound_that_holds(self):
+        # Expected steps near 1e8: the float answer is off by far more than 1e-14.
+        eps = Fraction(1, 2**27)
+        G = mdp_from(
+            [("x", "a", "goal", float(eps)), ("x", "a", "y", float(1 - eps)), ("y", "b", "x", 1.0)]
+        )
+        t = rv.expected_return_time(G, {"goal"})
+        exact_x = (1 + (1 - eps)) / eps  # t_x = 1 + (1 - eps)(1 + t_x)
+        assert t.bound > 0.0
+        assert abs(Fraction(t["x"]) - exact_x) <= Fraction(t.bound)
+        assert abs(Fraction(t["y"]) - (1 + exact_x)) <= Fraction(t.bound)
+
+    def test_exact_answers_still_report_zero(self):
+        G = mdp_from([("x", "a", "goal", 1.0)])
+        assert rv.return_probability(G, {"goal"}).bound == 0.0
+        assert rv.return_probability(G, {"goal"}, within=0).bound == 0.0
 
 
 class TestReversibilityProbabilityLaw:
