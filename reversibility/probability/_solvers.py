@@ -27,11 +27,16 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 import scipy.sparse as sp
-from scipy.sparse.linalg import splu, spsolve
+from scipy.sparse.linalg import spsolve
 
 from reversibility._kernels import ranges
 from reversibility.errors import ConvergenceError
 from reversibility.probability._arrays import Mdp
+from reversibility.probability._certificates import (
+    UNIT_ROUNDOFF,
+    Quotient,
+    certified_policy_iteration,
+)
 from reversibility.probability._fixpoints import (
     backward_search,
     choice_towards,
@@ -56,15 +61,14 @@ __all__ = [
 ROUNDING_ALLOWANCE = 1e-14
 #: Interval iteration tries certified policy iteration after this many sweeps.
 SWEEPS_BEFORE_POLICY_ITERATION = 100
-#: Rounds of each policy iteration before it gives up (and interval iteration goes on).
-POLICY_ITERATION_BUDGET = 100
-#: Added to the computed residual for its own rounding (a few units in the last place of 1).
-FLOAT_ALLOWANCE = 1e-15
+#: A collapsed MDP of at most this many nodes goes to certified policy iteration
+#: after a few sweeps whatever their rate: its factorisations cost milliseconds.
+DIRECT_SOLVE_NODES = 5000
+#: The sweeps first tried on such a small collapsed MDP (enough for fast worlds).
+SWEEPS_BEFORE_DIRECT_SOLVE = 20
 #: Policy iteration for expected times switches an action only when it gains
 #: more than this, relative to the value (rounding must not make it cycle).
 IMPROVEMENT_TOLERANCE = 1e-12
-#: The unit roundoff of float64 (half the distance from 1 to the next float).
-UNIT_ROUNDOFF = 2.0**-53
 #: The largest float below 1 and the smallest above 0: a numeric value is
 #: clipped into ``[ABOVE_ZERO, BELOW_ONE]``, since exactly 0 and 1 are the fixpoints' to say.
 BELOW_ONE = float(np.nextafter(1.0, 0.0))
@@ -135,7 +139,23 @@ def solve_reach(
     M, reward, pnode_sorted = M[order], reward[order], pnode[order]
     group_starts = np.flatnonzero(np.r_[True, pnode_sorted[1:] != pnode_sorted[:-1]])
     group_of_row = np.cumsum(np.r_[True, pnode_sorted[1:] != pnode_sorted[:-1]]) - 1
-    quotient = _Quotient(M, reward, group_starts, group_of_row)
+    # The outcomes leaving each row's node, as given, for the certificates.
+    sorted_row = np.empty(len(kp), dtype=np.int64)
+    sorted_row[order] = np.arange(len(kp))
+    out = np.flatnonzero(~stay)
+    out = out[np.argsort(sorted_row[row[out]], kind="stable")]
+    edge_ptr = np.zeros(len(kp) + 1, dtype=np.int64)
+    np.cumsum(np.bincount(sorted_row[row[out]], minlength=len(kp)), out=edge_ptr[1:])
+    quotient = Quotient(
+        M,
+        reward,
+        group_starts,
+        group_of_row,
+        edge_ptr,
+        e_prob[out],
+        dnode[out],
+        one[e_dst[out]].astype(np.float64),
+    )
     LU = np.zeros((n_nodes, 2))
     LU[:, 1] = 1.0
     gap = half_gap = 1.0
@@ -151,14 +171,20 @@ def solve_reach(
             )
         if iterations == SWEEPS_BEFORE_POLICY_ITERATION // 2:
             half_gap = gap
-        if (
-            iterations == SWEEPS_BEFORE_POLICY_ITERATION
-            and policy_iteration
-            and _slow(half_gap, gap, SWEEPS_BEFORE_POLICY_ITERATION // 2, precision)
+        if policy_iteration and (
+            (iterations == SWEEPS_BEFORE_DIRECT_SOLVE and n_nodes <= DIRECT_SOLVE_NODES)
+            or (
+                iterations == SWEEPS_BEFORE_POLICY_ITERATION
+                and n_nodes > DIRECT_SOLVE_NODES
+                and _slow(half_gap, gap, SWEEPS_BEFORE_POLICY_ITERATION // 2, precision)
+            )
         ):
-            certified = _certified_policy_iteration(quotient, LU[:, 0])
-            if certified is not None and certified[1] <= precision:
+            certified = certified_policy_iteration(quotient, LU[:, 0])
+            # The allowance, as for interval iteration: the certificate holds for
+            # the probabilities as floats, not for the decimals they round.
+            if certified is not None and certified[1] + ROUNDING_ALLOWANCE <= precision:
                 node_values, bound, rows = certified
+                bound += ROUNDING_ALLOWANCE
                 method = "policy-iteration"
                 break
         q = M @ LU + reward[:, None]
@@ -193,103 +219,6 @@ def _slow(before: float, now: float, sweeps: int, precision: float) -> bool:
     rate = (now / before) ** (1.0 / sweeps)
     remaining = math.log(2.0 * precision / now) / math.log(rate)
     return remaining > 4 * SWEEPS_BEFORE_POLICY_ITERATION
-
-
-@dataclass
-class _Quotient:
-    """The collapsed MDP: rows (pairs) grouped by node, ``q = M v + reward``."""
-
-    M: sp.csr_matrix
-    reward: FloatArray
-    group_starts: IndexArray
-    group_of_row: IndexArray
-
-    def greedy(self, v: FloatArray) -> IndexArray:
-        """Per node, the first row attaining ``max q`` for ``v``."""
-        q = self.M @ v + self.reward
-        best = np.maximum.reduceat(q, self.group_starts)
-        is_best = np.flatnonzero(q >= best[self.group_of_row])
-        _, first = np.unique(self.group_of_row[is_best], return_index=True)
-        return is_best[first]
-
-    def factor(self, rows: IndexArray) -> Any:
-        """The sparse LU factors of ``I - M[rows]``, to solve with ``.solve(rhs)``."""
-        A = sp.identity(len(rows), format="csc") - self.M[rows].tocsc()
-        return splu(A)
-
-    def improve(
-        self, rows: IndexArray, q: FloatArray, tolerance: FloatArray | float
-    ) -> IndexArray | None:
-        """Switch the nodes where some row beats the current one by ``tolerance``."""
-        best = np.maximum.reduceat(q, self.group_starts)
-        better = best > q[rows] + tolerance
-        if not better.any():
-            return None
-        g = self.group_of_row
-        cand = np.flatnonzero((q >= best[g]) & better[g])
-        nodes, first = np.unique(g[cand], return_index=True)
-        rows = rows.copy()
-        rows[nodes] = cand[first]
-        return rows
-
-
-def _certified_policy_iteration(
-    quo: _Quotient, lower: FloatArray
-) -> tuple[FloatArray, float, IndexArray] | None:
-    """Policy iteration with exact sparse solves, and an a-posteriori error bound.
-
-    Returns ``(v, bound, rows)`` with ``|v - v*| ≤ bound`` and the rows of a
-    policy whose value is at least ``v - bound``, or ``None`` when a budget
-    runs out (the caller goes on with interval iteration). See the Notes of
-    :func:`return_probability` for the proof.
-    """
-    rows = quo.greedy(lower)
-    for _ in range(POLICY_ITERATION_BUDGET):
-        lu = quo.factor(rows)
-        v = lu.solve(quo.reward[rows])
-        if not np.all(np.isfinite(v)):
-            return None
-        q = quo.M @ v + quo.reward
-        new = quo.improve(rows, q, IMPROVEMENT_TOLERANCE)
-        if new is None:
-            break
-        rows = new
-    else:
-        return None
-    g = quo.group_of_row
-    res = q - v[g]  # Bellman residual of every row; ≤ 0 up to rounding at the optimum
-    rho = max(float(res.max()), 0.0) + FLOAT_ALLOWANCE
-    rho_own = float(np.abs(res[rows]).max()) + FLOAT_ALLOWANCE
-    # Expected stays W under a policy (at first σ's own, from the same factors),
-    # improved towards longer stays where a row would break the certificate.
-    wrows = rows
-    for _ in range(POLICY_ITERATION_BUDGET):
-        W = lu.solve(np.ones(len(wrows)))
-        if not np.all(np.isfinite(W)) or W.min() < 1.0:
-            return None
-        slack = quo.M @ W + 1.0 - W[g]  # 1 + P_a W - W(x)
-        short = slack < 1.0
-        with np.errstate(divide="ignore", invalid="ignore"):
-            need = np.where(short & (res > 0), res / (rho * (1.0 - slack)), 1.0)
-            room = np.where(~short, -res / (rho * (slack - 1.0)), math.inf)
-        lam = max(float(need.max()), 1.0)
-        own_slack = max(float(slack[rows].max()), 0.0)
-        if lam <= float(room.min()) and own_slack < 1.0:
-            above = rho * lam * float(W.max())
-            below = rho_own * float(W.max()) / (1.0 - own_slack)
-            return v, max(above, below), rows
-        broken = ~short & (room < lam)
-        best = np.full(len(wrows), -math.inf)
-        np.maximum.at(best, g[broken], slack[broken])
-        nodes = np.flatnonzero(np.isfinite(best))
-        pick = np.flatnonzero(broken & (slack >= best[g]))
-        first_nodes, first = np.unique(g[pick], return_index=True)
-        wrows = wrows.copy()
-        wrows[first_nodes] = pick[first]
-        if not len(nodes):  # pragma: no cover - a broken row always exists here
-            return None
-        lu = quo.factor(wrows)
-    return None
 
 
 def solve_reach_within(mdp: Mdp, target: BoolArray, k: int, *, want_policy: bool) -> Reach:
