@@ -61,6 +61,9 @@ POLICY_ITERATION_BUDGET = 100
 REFINEMENT_STEPS = 4
 #: Rounds of lengthening the stay vector ``w`` of the upper certificate.
 STAY_ROUNDS = 10
+#: The float rounds of policy iteration switch a row only when it gains more than
+#: this (relative to the value): below it, float noise could make them cycle.
+FLOAT_IMPROVEMENT = 1e-12
 #: A row replaces a node's choice only when its residual surely exceeds this:
 #: far below any precision asked, and above what the refined values resolve.
 IMPROVEMENT_FLOOR = 1e-20
@@ -219,25 +222,35 @@ class Quotient:
         return np.where(x >= 0, x / self.leave_hi / grow, x / self.leave_lo * grow)
 
 
-def _refine(quo: Quotient, lu: Any, rows: IndexArray) -> tuple[FloatArray, FloatArray]:
-    """The value of the policy ``rows`` as ``vh + vl``, refined with error-free residuals."""
+def _refine(
+    quo: Quotient, lu: Any, rows: IndexArray
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The value of the policy ``rows`` as ``vh + vl``, refined with error-free residuals.
+
+    Returns ``(vh, vl, R, err)`` with the residuals of *every* row at the
+    final ``vh + vl`` and their error bounds (what the caller checks next).
+    """
+    all_rows = np.arange(quo.n_rows)
     vh = lu.solve(quo.reward[rows])
     vl = np.zeros_like(vh)
-    if not np.all(np.isfinite(vh)):
-        return vh, vl
     last = math.inf
-    for _ in range(REFINEMENT_STEPS):
-        R, _ = quo.residuals(rows, vh, vl)
-        size = float(np.abs(R).max(initial=0.0))
-        if size == 0.0 or size >= last:
+    for step in range(REFINEMENT_STEPS + 1):
+        if not np.all(np.isfinite(vh)):
+            break
+        R, err = quo.residuals(all_rows, vh, vl)
+        own = R[rows]
+        size = float(np.abs(own).max(initial=0.0))
+        if step == REFINEMENT_STEPS or size == 0.0 or size >= last:
             break
         last = size
-        delta = lu.solve(R / quo.leave_hi[rows])
+        delta = lu.solve(own / quo.leave_hi[rows])
         vh, vl = two_sum(vh, vl + delta)
-    return vh, vl
+    return vh, vl, R, err
 
 
-def _switch(quo: Quotient, rows: IndexArray, gain: FloatArray, floor: float) -> IndexArray | None:
+def _switch(
+    quo: Quotient, rows: IndexArray, gain: FloatArray, floor: FloatArray | float
+) -> IndexArray | None:
     """Per node, the row of largest ``gain`` where some row's gain exceeds ``floor``."""
     g = quo.group_of_row
     best = np.maximum.reduceat(gain, quo.group_starts)
@@ -256,26 +269,41 @@ def certified_policy_iteration(
 ) -> tuple[FloatArray, float, IndexArray] | None:
     """Policy iteration from the policy greedy for ``lower``, then a certified bound.
 
-    Returns ``(v, bound, rows)``: float values with ``|v - v*| ≤ bound`` on
-    every node, rounding included, and the rows of the final policy (whose
-    value is at least ``v - bound``); ``None`` when a budget runs out.
+    First in floats (one sparse LU factorisation and solve per round) until
+    no row gains more than :data:`FLOAT_IMPROVEMENT` — cheap, but float noise
+    could make it cycle on ill-conditioned worlds, so it stops there; then
+    with refined values and error-free residuals, switching only rows whose
+    gain is certainly positive, until none is. Returns ``(v, bound, rows)``:
+    float values with ``|v - v*| ≤ bound`` on every node, rounding included,
+    and the rows of the final policy (whose value is at least ``v - bound``);
+    ``None`` when a budget runs out.
     """
-    all_rows = np.arange(quo.n_rows)
     rows = quo.greedy(lower)
-    for _ in range(POLICY_ITERATION_BUDGET):
+    g = quo.group_of_row
+    rounds = 0
+    while rounds < POLICY_ITERATION_BUDGET:
+        rounds += 1
         lu = quo.factor(rows)
-        vh, vl = _refine(quo, lu, rows)
-        if not (np.all(np.isfinite(vh)) and np.all(np.isfinite(vl))):
+        v = lu.solve(quo.reward[rows])
+        if not np.all(np.isfinite(v)):
             return None
-        R, err = quo.residuals(all_rows, vh, vl)
-        surely = quo.per_unit_leave(R - err, upper=False)  # a lower bound of the gain
-        new = _switch(quo, rows, np.where(surely > IMPROVEMENT_FLOOR, R / quo.leave_hi, -1.0), 0.0)
+        gain = quo.M @ v + quo.reward - v[g]
+        new = _switch(quo, rows, gain, FLOAT_IMPROVEMENT * (1.0 + np.abs(v)))
         if new is None:
             break
         rows = new
-    else:
-        return None
-    return _certify(quo, lu, rows, vh, vl, R, err)
+    while rounds < POLICY_ITERATION_BUDGET:
+        vh, vl, R, err = _refine(quo, lu, rows)
+        if not (np.all(np.isfinite(vh)) and np.all(np.isfinite(vl))):
+            return None
+        surely = quo.per_unit_leave(R - err, upper=False)  # a lower bound of the gain
+        new = _switch(quo, rows, np.where(surely > IMPROVEMENT_FLOOR, R / quo.leave_hi, -1.0), 0.0)
+        if new is None:
+            return _certify(quo, lu, rows, vh, vl, R, err)
+        rows = new
+        rounds += 1
+        lu = quo.factor(rows)
+    return None
 
 
 def _certify(
@@ -295,17 +323,15 @@ def _certify(
     z = lu.solve(np.ones(quo.n_nodes))
     if not np.all(np.isfinite(z)) or z.min() < 1.0 - 1e-6:
         return None
-    Z, Z_err = quo.residuals(rows, z, zero, constants=False)
-    Z_hi = Z + Z_err
+    Zr, Z_err = quo.residuals(all_rows, z, zero, constants=False)
+    Z_hi = (Zr + Z_err)[rows]
     if np.any(Z_hi >= 0.0):
         return None
     deficit = np.maximum(-R_lo[rows], 0.0)
     alpha = float(np.max(deficit / -Z_hi, initial=0.0)) * (1.0 + 8 * UNIT_ROUNDOFF)
     # Upper: U = v + β w with R_a(v) + β R⁰_a(w) ≤ 0 on every row.
-    w, wrows = z, rows
+    w, wrows, W_hi = z, rows, Zr + Z_err
     for _ in range(STAY_ROUNDS):
-        Wr, W_err = quo.residuals(all_rows, w, zero, constants=False)
-        W_hi = Wr + W_err
         down = W_hi < 0.0
         need = np.where(down & (R_hi > 0.0), R_hi / np.where(down, -W_hi, 1.0), 0.0)
         beta = float(need.max(initial=0.0)) * (1.0 + 8 * UNIT_ROUNDOFF)
@@ -325,4 +351,6 @@ def _certify(
         w = quo.factor(wrows).solve(np.ones(quo.n_nodes))
         if not np.all(np.isfinite(w)):
             return None
+        Wr, W_err = quo.residuals(all_rows, w, zero, constants=False)
+        W_hi = Wr + W_err
     return None
