@@ -21,16 +21,22 @@ import lts
 import reversibility as rv
 from lts.strategies import worlds
 from reversibility.errors import ConvergenceError, OptionError, ProbabilityError
+from reversibility.probability.hard_worlds import hard_world
 from tests.support import require
 
 # --------------------------------------------------------------------------- exact references
 
 
-def exact_mdp(G):
-    """``{(s, a): [(t, Fraction)]}`` with the float probabilities read as small fractions."""
+def exact_mdp(G, floats=False):
+    """``{(s, a): [(t, Fraction)]}`` with the float probabilities read as small fractions.
+
+    ``floats=True`` reads each float exactly instead (for worlds whose
+    probabilities are dyadic, such as ``hard_world``'s).
+    """
     pairs = defaultdict(list)
     for s, t, a, d in G.edges(keys=True, data=True):
-        pairs[s, a].append((t, Fraction(d["prob"]).limit_denominator(10**6)))
+        p = Fraction(d["prob"])
+        pairs[s, a].append((t, p if floats else p.limit_denominator(10**6)))
     return dict(pairs)
 
 
@@ -59,9 +65,9 @@ def solve_exact(A, b):
     return x
 
 
-def exact_reach(G, targets):
+def exact_reach(G, targets, floats=False):
     """``max P[reach targets]`` by exact policy iteration with strict improvement."""
-    mdp = exact_mdp(G)
+    mdp = exact_mdp(G, floats)
     actions = defaultdict(list)
     for s, a in mdp:
         actions[s].append(a)
@@ -349,6 +355,120 @@ class TestSlowWorldsStaySound:
         with pytest.raises(ConvergenceError, match="bound"):
             rv.return_probability(G, {"goal"}, max_iterations=10)
         assert abs(rv.return_probability(G, {"goal"})["x"] - 0.5) <= 1e-9
+
+
+class TestHardWorlds:
+    """Item 17 and criterion 4: sticky, slow-loop and tie worlds answer at the default precision.
+
+    Each used to raise ``ConvergenceError`` after 30-60 s (the tie through a
+    NaN in the old certificate, the loops through a bound stuck above 1e-9);
+    the reference is exact policy iteration over the rationals the floats are.
+    """
+
+    def tie(self, extra):
+        eps = 2.0**-16
+        edges = [
+            ("u", "g", "v", 1 - eps),
+            ("u", "g", "goal", eps / 2),
+            ("u", "g", "hole", eps / 2),
+            ("v", "r", "u", 1.0),
+        ]
+        if extra:
+            edges += [("x", "a", "u", 1.0), ("x", "b", "y", 1.0), ("y", "c", "u", 1.0)]
+        return mdp_from(edges)
+
+    def test_a_tie_is_certified_like_the_world_without_it(self):
+        for extra in (False, True):
+            r = rv.return_probability(self.tie(extra), {"goal"}, policy=True)
+            assert r.method == "policy-iteration" and r.bound <= 1e-9
+            assert all(abs(r[x] - 0.5) <= r.bound for x in ("u", "v") + ("x", "y") * extra)
+        assert r.policy["x"] in {"a", "b"} and r.policy["u"] == "g"
+
+    @pytest.mark.parametrize(("exponent", "precision"), [(20, 1e-9), (30, 1e-9), (30, 1e-6)])
+    def test_slow_loops_answer(self, exponent, precision):
+        eps = 2.0**-exponent
+        G = mdp_from(
+            [
+                ("x", "a", "y", 1 - eps),
+                ("x", "a", "goal", eps / 2),
+                ("x", "a", "hole", eps / 2),
+                ("y", "b", "x", 1.0),
+            ]
+        )
+        r = rv.return_probability(G, {"goal"}, precision=precision)
+        assert abs(r["x"] - 0.5) <= r.bound <= precision and abs(r["y"] - 0.5) <= r.bound
+
+    @pytest.mark.parametrize(
+        ("family", "kwargs"),
+        [
+            ("sticky", {"seed": 0}),
+            ("sticky", {"seed": 1}),
+            ("sticky", {"seed": 2}),
+            ("slow-loop", {"eps": 2.0**-20}),
+            ("slow-loop", {"eps": 2.0**-30}),
+            ("tie", {"eps": 2.0**-16}),
+            ("tie", {"eps": 2.0**-30}),
+        ],
+    )
+    def test_small_ones_are_within_their_bound_of_the_exact_answer(self, family, kwargs):
+        G = hard_world(family, 26, **kwargs)
+        r = rv.return_probability(G, {"goal"})
+        exact = exact_reach(G, {"goal"}, floats=True)
+        assert r.bound <= 1e-9
+        for x in G:
+            assert abs(Fraction(r[x]) - exact[x]) <= Fraction(r.bound), x
+            assert (r[x] == 1.0) == (exact[x] == 1) and (r[x] == 0.0) == (exact[x] == 0)
+        p = rv.reversibility_probability(G)
+        assert p.bound <= 1e-9
+        mdp = exact_mdp(G, floats=True)
+        back = {}
+        for (s, a), value in p.items():
+            if s not in back:
+                back[s] = exact_reach(G, {s}, floats=True)
+            truth = sum(q * back[s][t] for t, q in mdp[s, a])
+            assert abs(Fraction(value) - truth) <= Fraction(p.bound), (s, a)
+            assert (value == 1.0) == (truth == 1) and (value == 0.0) == (truth == 0)
+
+    @pytest.mark.parametrize(
+        ("family", "kwargs"),
+        [("slow-loop", {"eps": 2.0**-30}), ("tie", {"eps": 2.0**-30})],
+    )
+    def test_500_states_equal_the_closed_form(self, family, kwargs):
+        # Each gadget is passed with probability exactly 1/2: from gadget i of m,
+        # the goal is reached with probability 2**-(m - i).
+        G = hard_world(family, 500, **kwargs)
+        r = rv.return_probability(G, {"goal"})
+        m = sum(1 for x in G if x.startswith("x"))
+        assert r.bound <= 1e-9
+        for i in range(m):
+            assert abs(Fraction(r[f"x{i}"]) - Fraction(1, 2 ** (m - i))) <= Fraction(r.bound)
+
+    @pytest.mark.parametrize("family", ["sticky", "slow-loop", "tie"])
+    def test_500_states_answer_at_the_default_precision(self, family):
+        G = hard_world(family, 500)
+        r = rv.return_probability(G, {"goal"})
+        assert r.bound <= 1e-9 and r.method == "policy-iteration"
+        # The answer is the value of the returned policy, within twice the bound.
+        pol = rv.return_probability(G, {"goal"}, policy=True).policy
+        H = lts.from_transitions([], states=G.nodes)
+        for x, a in pol.items():
+            for t in lts.post(G, x, a):
+                H.add_edge(x, t, key=a, prob=G[x][t][a]["prob"])
+        chain = rv.return_probability(H, {"goal"})
+        assert max(abs(r[x] - chain[x]) for x in G) <= 2 * r.bound + chain.bound
+
+    def test_all_pairs_of_a_120_state_loop_answer(self):
+        G = hard_world("slow-loop", 120, eps=2.0**-30)
+        p = rv.reversibility_probability(G)
+        m = 59
+        assert p.bound <= 1e-9
+        # After a: back at once from y (1 - eps); from the next gadget, all the way round.
+        eps = Fraction(2) ** -30
+        for i in range(m):
+            around = Fraction(1, 2 ** (m - i - 1)) if i + 1 < m else Fraction(1)
+            around *= Fraction(1, 2**i)  # from the goal through x0 ... back to x_i
+            truth = (1 - eps) + eps / 2 * around
+            assert abs(Fraction(p[f"x{i}", "a"]) - truth) <= Fraction(p.bound), i
 
 
 class TestWithin:
