@@ -27,10 +27,16 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 import scipy.sparse as sp
-from scipy.sparse.linalg import splu, spsolve
+from scipy.sparse.linalg import spsolve
 
+from reversibility._kernels import ranges
 from reversibility.errors import ConvergenceError
 from reversibility.probability._arrays import Mdp
+from reversibility.probability._certificates import (
+    UNIT_ROUNDOFF,
+    Quotient,
+    certified_policy_iteration,
+)
 from reversibility.probability._fixpoints import (
     backward_search,
     choice_towards,
@@ -42,6 +48,7 @@ from reversibility.probability._fixpoints import (
 __all__ = [
     "ABOVE_ZERO",
     "BELOW_ONE",
+    "ROUNDING_ALLOWANCE",
     "Reach",
     "batched_within",
     "min_expected_time",
@@ -54,10 +61,11 @@ __all__ = [
 ROUNDING_ALLOWANCE = 1e-14
 #: Interval iteration tries certified policy iteration after this many sweeps.
 SWEEPS_BEFORE_POLICY_ITERATION = 100
-#: Rounds of each policy iteration before it gives up (and interval iteration goes on).
-POLICY_ITERATION_BUDGET = 100
-#: Added to the computed residual for its own rounding (a few units in the last place of 1).
-FLOAT_ALLOWANCE = 1e-15
+#: A collapsed MDP of at most this many nodes goes to certified policy iteration
+#: after a few sweeps whatever their rate: its factorisations cost milliseconds.
+DIRECT_SOLVE_NODES = 5000
+#: The sweeps first tried on such a small collapsed MDP (enough for fast worlds).
+SWEEPS_BEFORE_DIRECT_SOLVE = 20
 #: Policy iteration for expected times switches an action only when it gains
 #: more than this, relative to the value (rounding must not make it cycle).
 IMPROVEMENT_TOLERANCE = 1e-12
@@ -131,7 +139,23 @@ def solve_reach(
     M, reward, pnode_sorted = M[order], reward[order], pnode[order]
     group_starts = np.flatnonzero(np.r_[True, pnode_sorted[1:] != pnode_sorted[:-1]])
     group_of_row = np.cumsum(np.r_[True, pnode_sorted[1:] != pnode_sorted[:-1]]) - 1
-    quotient = _Quotient(M, reward, group_starts, group_of_row)
+    # The outcomes leaving each row's node, as given, for the certificates.
+    sorted_row = np.empty(len(kp), dtype=np.int64)
+    sorted_row[order] = np.arange(len(kp))
+    out = np.flatnonzero(~stay)
+    out = out[np.argsort(sorted_row[row[out]], kind="stable")]
+    edge_ptr = np.zeros(len(kp) + 1, dtype=np.int64)
+    np.cumsum(np.bincount(sorted_row[row[out]], minlength=len(kp)), out=edge_ptr[1:])
+    quotient = Quotient(
+        M,
+        reward,
+        group_starts,
+        group_of_row,
+        edge_ptr,
+        e_prob[out],
+        dnode[out],
+        one[e_dst[out]].astype(np.float64),
+    )
     LU = np.zeros((n_nodes, 2))
     LU[:, 1] = 1.0
     gap = half_gap = 1.0
@@ -147,14 +171,20 @@ def solve_reach(
             )
         if iterations == SWEEPS_BEFORE_POLICY_ITERATION // 2:
             half_gap = gap
-        if (
-            iterations == SWEEPS_BEFORE_POLICY_ITERATION
-            and policy_iteration
-            and _slow(half_gap, gap, SWEEPS_BEFORE_POLICY_ITERATION // 2, precision)
+        if policy_iteration and (
+            (iterations == SWEEPS_BEFORE_DIRECT_SOLVE and n_nodes <= DIRECT_SOLVE_NODES)
+            or (
+                iterations == SWEEPS_BEFORE_POLICY_ITERATION
+                and n_nodes > DIRECT_SOLVE_NODES
+                and _slow(half_gap, gap, SWEEPS_BEFORE_POLICY_ITERATION // 2, precision)
+            )
         ):
-            certified = _certified_policy_iteration(quotient, LU[:, 0])
-            if certified is not None and certified[1] <= precision:
+            certified = certified_policy_iteration(quotient, LU[:, 0])
+            # The allowance, as for interval iteration: the certificate holds for
+            # the probabilities as floats, not for the decimals they round.
+            if certified is not None and certified[1] + ROUNDING_ALLOWANCE <= precision:
                 node_values, bound, rows = certified
+                bound += ROUNDING_ALLOWANCE
                 method = "policy-iteration"
                 break
         q = M @ LU + reward[:, None]
@@ -191,115 +221,25 @@ def _slow(before: float, now: float, sweeps: int, precision: float) -> bool:
     return remaining > 4 * SWEEPS_BEFORE_POLICY_ITERATION
 
 
-@dataclass
-class _Quotient:
-    """The collapsed MDP: rows (pairs) grouped by node, ``q = M v + reward``."""
-
-    M: sp.csr_matrix
-    reward: FloatArray
-    group_starts: IndexArray
-    group_of_row: IndexArray
-
-    def greedy(self, v: FloatArray) -> IndexArray:
-        """Per node, the first row attaining ``max q`` for ``v``."""
-        q = self.M @ v + self.reward
-        best = np.maximum.reduceat(q, self.group_starts)
-        is_best = np.flatnonzero(q >= best[self.group_of_row])
-        _, first = np.unique(self.group_of_row[is_best], return_index=True)
-        return is_best[first]
-
-    def factor(self, rows: IndexArray) -> Any:
-        """The sparse LU factors of ``I - M[rows]``, to solve with ``.solve(rhs)``."""
-        A = sp.identity(len(rows), format="csc") - self.M[rows].tocsc()
-        return splu(A)
-
-    def improve(
-        self, rows: IndexArray, q: FloatArray, tolerance: FloatArray | float
-    ) -> IndexArray | None:
-        """Switch the nodes where some row beats the current one by ``tolerance``."""
-        best = np.maximum.reduceat(q, self.group_starts)
-        better = best > q[rows] + tolerance
-        if not better.any():
-            return None
-        g = self.group_of_row
-        cand = np.flatnonzero((q >= best[g]) & better[g])
-        nodes, first = np.unique(g[cand], return_index=True)
-        rows = rows.copy()
-        rows[nodes] = cand[first]
-        return rows
-
-
-def _certified_policy_iteration(
-    quo: _Quotient, lower: FloatArray
-) -> tuple[FloatArray, float, IndexArray] | None:
-    """Policy iteration with exact sparse solves, and an a-posteriori error bound.
-
-    Returns ``(v, bound, rows)`` with ``|v - v*| ≤ bound`` and the rows of a
-    policy whose value is at least ``v - bound``, or ``None`` when a budget
-    runs out (the caller goes on with interval iteration). See the Notes of
-    :func:`return_probability` for the proof.
-    """
-    rows = quo.greedy(lower)
-    for _ in range(POLICY_ITERATION_BUDGET):
-        lu = quo.factor(rows)
-        v = lu.solve(quo.reward[rows])
-        if not np.all(np.isfinite(v)):
-            return None
-        q = quo.M @ v + quo.reward
-        new = quo.improve(rows, q, IMPROVEMENT_TOLERANCE)
-        if new is None:
-            break
-        rows = new
-    else:
-        return None
-    g = quo.group_of_row
-    res = q - v[g]  # Bellman residual of every row; ≤ 0 up to rounding at the optimum
-    rho = max(float(res.max()), 0.0) + FLOAT_ALLOWANCE
-    rho_own = float(np.abs(res[rows]).max()) + FLOAT_ALLOWANCE
-    # Expected stays W under a policy (at first σ's own, from the same factors),
-    # improved towards longer stays where a row would break the certificate.
-    wrows = rows
-    for _ in range(POLICY_ITERATION_BUDGET):
-        W = lu.solve(np.ones(len(wrows)))
-        if not np.all(np.isfinite(W)) or W.min() < 1.0:
-            return None
-        slack = quo.M @ W + 1.0 - W[g]  # 1 + P_a W - W(x)
-        short = slack < 1.0
-        with np.errstate(divide="ignore", invalid="ignore"):
-            need = np.where(short & (res > 0), res / (rho * (1.0 - slack)), 1.0)
-            room = np.where(~short, -res / (rho * (slack - 1.0)), math.inf)
-        lam = max(float(need.max()), 1.0)
-        own_slack = max(float(slack[rows].max()), 0.0)
-        if lam <= float(room.min()) and own_slack < 1.0:
-            above = rho * lam * float(W.max())
-            below = rho_own * float(W.max()) / (1.0 - own_slack)
-            return v, max(above, below), rows
-        broken = ~short & (room < lam)
-        best = np.full(len(wrows), -math.inf)
-        np.maximum.at(best, g[broken], slack[broken])
-        nodes = np.flatnonzero(np.isfinite(best))
-        pick = np.flatnonzero(broken & (slack >= best[g]))
-        first_nodes, first = np.unique(g[pick], return_index=True)
-        wrows = wrows.copy()
-        wrows[first_nodes] = pick[first]
-        if not len(nodes):  # pragma: no cover - a broken row always exists here
-            return None
-        lu = quo.factor(wrows)
-    return None
-
-
 def solve_reach_within(mdp: Mdp, target: BoolArray, k: int, *, want_policy: bool) -> Reach:
-    """``max P[reach target within k steps]`` by ``k`` steps of backward induction.
+    """``max P[reach target within k steps]`` by backward induction, stopped when stationary.
 
     The sets of probability 0 (no path of at most ``k`` steps) and 1 (the
     strong attractor reached in at most ``k`` steps) are kept exactly
-    alongside, so rounding cannot move a value onto or off 0 or 1.
+    alongside, so rounding cannot move a value onto or off 0 or 1. A step
+    that changes none of the values and neither set leaves the next step the
+    same inputs, so every later step would repeat it bit for bit: the loop
+    stops there, with exactly the values of ``k`` steps, after at most
+    ``min(k, s)`` steps for ``s`` the step at which the floats settle.
+    ``policy_pair`` then lists the choices of the steps done; the last
+    one holds for every step beyond.
     """
     P = mdp.matrix()
     V = target.astype(np.float64)
     reach, sure = target.copy(), target.copy()
     policies: list[dict[int, int]] = []
-    for _ in range(k):
+    steps = 0
+    while steps < k:
         q = P @ V
         V_new = mdp.best_per_state(q, 0.0)
         if want_policy:
@@ -307,21 +247,38 @@ def solve_reach_within(mdp: Mdp, target: BoolArray, k: int, *, want_policy: bool
             pick = np.flatnonzero((q >= best) & (best > 0) & ~target[mdp.ps])
             states, first = np.unique(mdp.ps[pick], return_index=True)
             policies.append(dict(zip(states.tolist(), pick[first].tolist(), strict=True)))
-        reach_pairs = mdp.any_outcome(reach[mdp.dst])
-        sure_pairs = mdp.all_outcomes(sure[mdp.dst])
-        reach = reach.copy()
-        reach[mdp.ps[reach_pairs]] = True
-        sure = sure.copy()
-        sure[mdp.ps[sure_pairs]] = True
-        V = np.where(target, 1.0, V_new)
+        reach_new = reach.copy()
+        reach_new[mdp.ps[mdp.any_outcome(reach[mdp.dst])]] = True
+        sure_new = sure.copy()
+        sure_new[mdp.ps[mdp.all_outcomes(sure[mdp.dst])]] = True
+        V_new = np.where(target, 1.0, V_new)
+        steps += 1
+        stationary = (
+            np.array_equal(V_new, V)
+            and np.array_equal(reach_new, reach)
+            and np.array_equal(sure_new, sure)
+        )
+        V, reach, sure = V_new, reach_new, sure_new
+        if stationary:
+            break
     V = np.where(sure, 1.0, np.where(reach, np.clip(V, ABOVE_ZERO, BELOW_ONE), 0.0))
-    return Reach(V, 0.0, k, "finite-horizon", policies if want_policy else None)
+    bound = ROUNDING_ALLOWANCE if np.any(reach & ~sure) else 0.0
+    return Reach(V, bound, steps, "finite-horizon", policies if want_policy else None)
 
 
 def min_expected_time(
     mdp: Mdp, one: BoolArray, target: BoolArray, choice: IndexArray
-) -> tuple[FloatArray, IndexArray, int]:
-    """Policy iteration for the stochastic shortest path inside the probability-1 region."""
+) -> tuple[FloatArray, IndexArray, int, float]:
+    """Policy iteration for the stochastic shortest path inside the probability-1 region.
+
+    Returns the expected times of the region's non-target states, the final
+    policy, the rounds, and an a-posteriori bound of the final evaluation:
+    for ``σ``'s exact times ``t_σ = (I - P_σ)^{-1} 1`` and the residual ``r =
+    1 + P_σ t - t`` of the float answer ``t``, ``t - t_σ = -(I - P_σ)^{-1} r``,
+    so ``|t - t_σ| ≤ ‖r‖ t_σ ≤ ‖r‖ t / (1 - ‖r‖)``. The residual is computed
+    from differences ``t_y - t_x`` (small where the times are close), plus a
+    rounding allowance for that computation.
+    """
     region = one & ~target
     rs = np.flatnonzero(region)
     local = np.full(mdp.n, -1, dtype=np.int64)
@@ -341,19 +298,43 @@ def min_expected_time(
         current = q[pairs]
         better = best < current - IMPROVEMENT_TOLERANCE * np.maximum(1.0, current)
         if not better.any():
-            return t, choice, iterations
+            return t, choice, iterations, _time_bound(mdp, pairs, rs, local, t)
         # Switch each improving state to its first pair attaining the minimum.
         cand = np.flatnonzero(allowed & (q <= best[row]) & better[row])
         states, first = np.unique(mdp.ps[cand], return_index=True)
         choice[states] = cand[first]
 
 
+def _time_bound(
+    mdp: Mdp, pairs: IndexArray, rs: IndexArray, local: IndexArray, t: FloatArray
+) -> float:
+    """The bound of :func:`min_expected_time`'s answer ``t`` for the policy ``pairs``."""
+    e = ranges(mdp.ptr[pairs], mdp.ptr[pairs + 1])
+    owner = np.repeat(np.arange(len(pairs)), mdp.n_out[pairs])
+    dst = local[mdp.dst[e]]
+    t_dst = np.where(dst >= 0, t[np.maximum(dst, 0)], 0.0)  # 0 at the targets
+    p = mdp.probabilities[e]
+    diff = p * (t_dst - t[owner])
+    residual = 1.0 + np.bincount(owner, weights=diff, minlength=len(pairs))
+    # The probabilities' own rounded sum, and the rounding of the differences,
+    # products and sums above (a few units in the last place of each term).
+    defect = 1.0 - np.bincount(owner, weights=p, minlength=len(pairs))
+    size = np.bincount(owner, weights=np.abs(diff), minlength=len(pairs))
+    k = mdp.n_out[pairs] + 3
+    rho = np.abs(residual) + np.abs(defect) * t + 2 * UNIT_ROUNDOFF * k * (1.0 + size + t)
+    worst = float(rho.max(initial=0.0))
+    if worst >= 1.0:
+        return math.inf
+    return max(worst * float(t.max(initial=0.0)) / (1.0 - worst), ROUNDING_ALLOWANCE)
+
+
 def batched_within(sub: Mdp, targets: IndexArray, k: int) -> FloatArray:
     """``max P[reach {t_j} within k]`` for every state and every target ``t_j`` at once.
 
-    The backward induction of :func:`_solve_reach_within` on a matrix of
+    The backward induction of :func:`solve_reach_within` on a matrix of
     right-hand sides, one column per target, with the exact 0 and 1 sets
-    carried alongside as matrices too.
+    carried alongside as matrices too, stopped as it is when a step changes
+    nothing (the later steps would repeat it exactly).
     """
     P = sub.matrix()
     hits = P.copy()
@@ -372,9 +353,16 @@ def batched_within(sub: Mdp, targets: IndexArray, k: int) -> FloatArray:
         return out
 
     for _ in range(k):
-        V_new = best(P @ V, np.maximum, 0.0)
-        reach = reach | best((hits @ reach.astype(np.float64)) > 0, np.logical_or, False)
-        sure = sure | best((hits @ sure.astype(np.float64)) == out_degree, np.logical_or, False)
-        V = np.where(is_target, 1.0, V_new)
+        V_new = np.where(is_target, 1.0, best(P @ V, np.maximum, 0.0))
+        reach_new = reach | best((hits @ reach.astype(np.float64)) > 0, np.logical_or, False)
+        sure_new = sure | best((hits @ sure.astype(np.float64)) == out_degree, np.logical_or, False)
+        stationary = (
+            np.array_equal(V_new, V)
+            and np.array_equal(reach_new, reach)
+            and np.array_equal(sure_new, sure)
+        )
+        V, reach, sure = V_new, reach_new, sure_new
+        if stationary:
+            break
     clipped = np.clip(V, ABOVE_ZERO, BELOW_ONE)
     return np.where(sure, 1.0, np.where(reach, clipped, 0.0))

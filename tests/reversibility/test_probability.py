@@ -21,16 +21,22 @@ import lts
 import reversibility as rv
 from lts.strategies import worlds
 from reversibility.errors import ConvergenceError, OptionError, ProbabilityError
+from reversibility.probability.hard_worlds import hard_world
 from tests.support import require
 
 # --------------------------------------------------------------------------- exact references
 
 
-def exact_mdp(G):
-    """``{(s, a): [(t, Fraction)]}`` with the float probabilities read as small fractions."""
+def exact_mdp(G, floats=False):
+    """``{(s, a): [(t, Fraction)]}`` with the float probabilities read as small fractions.
+
+    ``floats=True`` reads each float exactly instead (for worlds whose
+    probabilities are dyadic, such as ``hard_world``'s).
+    """
     pairs = defaultdict(list)
     for s, t, a, d in G.edges(keys=True, data=True):
-        pairs[s, a].append((t, Fraction(d["prob"]).limit_denominator(10**6)))
+        p = Fraction(d["prob"])
+        pairs[s, a].append((t, p if floats else p.limit_denominator(10**6)))
     return dict(pairs)
 
 
@@ -59,9 +65,9 @@ def solve_exact(A, b):
     return x
 
 
-def exact_reach(G, targets):
+def exact_reach(G, targets, floats=False):
     """``max P[reach targets]`` by exact policy iteration with strict improvement."""
-    mdp = exact_mdp(G)
+    mdp = exact_mdp(G, floats)
     actions = defaultdict(list)
     for s, a in mdp:
         actions[s].append(a)
@@ -133,6 +139,14 @@ def with_probabilities(G, data):
             for t, wi in zip(outs, w, strict=True):
                 G[s][t][a]["prob"] = wi / sum(w)
     return G
+
+
+def C_matrix(C):
+    """The ``pairs × states`` matrix of a compiled world's probabilities."""
+    import scipy.sparse as sp
+
+    ps, _, ptr = C.pairs()
+    return sp.csr_matrix((C.prob, C.dst, ptr), shape=(len(ps), C.n_states))
 
 
 def mdp_from(edges):
@@ -343,6 +357,120 @@ class TestSlowWorldsStaySound:
         assert abs(rv.return_probability(G, {"goal"})["x"] - 0.5) <= 1e-9
 
 
+class TestHardWorlds:
+    """Item 17 and criterion 4: sticky, slow-loop and tie worlds answer at the default precision.
+
+    Each used to raise ``ConvergenceError`` after 30-60 s (the tie through a
+    NaN in the old certificate, the loops through a bound stuck above 1e-9);
+    the reference is exact policy iteration over the rationals the floats are.
+    """
+
+    def tie(self, extra):
+        eps = 2.0**-16
+        edges = [
+            ("u", "g", "v", 1 - eps),
+            ("u", "g", "goal", eps / 2),
+            ("u", "g", "hole", eps / 2),
+            ("v", "r", "u", 1.0),
+        ]
+        if extra:
+            edges += [("x", "a", "u", 1.0), ("x", "b", "y", 1.0), ("y", "c", "u", 1.0)]
+        return mdp_from(edges)
+
+    def test_a_tie_is_certified_like_the_world_without_it(self):
+        for extra in (False, True):
+            r = rv.return_probability(self.tie(extra), {"goal"}, policy=True)
+            assert r.method == "policy-iteration" and r.bound <= 1e-9
+            assert all(abs(r[x] - 0.5) <= r.bound for x in ("u", "v") + ("x", "y") * extra)
+        assert r.policy["x"] in {"a", "b"} and r.policy["u"] == "g"
+
+    @pytest.mark.parametrize(("exponent", "precision"), [(20, 1e-9), (30, 1e-9), (30, 1e-6)])
+    def test_slow_loops_answer(self, exponent, precision):
+        eps = 2.0**-exponent
+        G = mdp_from(
+            [
+                ("x", "a", "y", 1 - eps),
+                ("x", "a", "goal", eps / 2),
+                ("x", "a", "hole", eps / 2),
+                ("y", "b", "x", 1.0),
+            ]
+        )
+        r = rv.return_probability(G, {"goal"}, precision=precision)
+        assert abs(r["x"] - 0.5) <= r.bound <= precision and abs(r["y"] - 0.5) <= r.bound
+
+    @pytest.mark.parametrize(
+        ("family", "kwargs"),
+        [
+            ("sticky", {"seed": 0}),
+            ("sticky", {"seed": 1}),
+            ("sticky", {"seed": 2}),
+            ("slow-loop", {"eps": 2.0**-20}),
+            ("slow-loop", {"eps": 2.0**-30}),
+            ("tie", {"eps": 2.0**-16}),
+            ("tie", {"eps": 2.0**-30}),
+        ],
+    )
+    def test_small_ones_are_within_their_bound_of_the_exact_answer(self, family, kwargs):
+        G = hard_world(family, 26, **kwargs)
+        r = rv.return_probability(G, {"goal"})
+        exact = exact_reach(G, {"goal"}, floats=True)
+        assert r.bound <= 1e-9
+        for x in G:
+            assert abs(Fraction(r[x]) - exact[x]) <= Fraction(r.bound), x
+            assert (r[x] == 1.0) == (exact[x] == 1) and (r[x] == 0.0) == (exact[x] == 0)
+        p = rv.reversibility_probability(G)
+        assert p.bound <= 1e-9
+        mdp = exact_mdp(G, floats=True)
+        back = {}
+        for (s, a), value in p.items():
+            if s not in back:
+                back[s] = exact_reach(G, {s}, floats=True)
+            truth = sum(q * back[s][t] for t, q in mdp[s, a])
+            assert abs(Fraction(value) - truth) <= Fraction(p.bound), (s, a)
+            assert (value == 1.0) == (truth == 1) and (value == 0.0) == (truth == 0)
+
+    @pytest.mark.parametrize(
+        ("family", "kwargs"),
+        [("slow-loop", {"eps": 2.0**-30}), ("tie", {"eps": 2.0**-30})],
+    )
+    def test_500_states_equal_the_closed_form(self, family, kwargs):
+        # Each gadget is passed with probability exactly 1/2: from gadget i of m,
+        # the goal is reached with probability 2**-(m - i).
+        G = hard_world(family, 500, **kwargs)
+        r = rv.return_probability(G, {"goal"})
+        m = sum(1 for x in G if x.startswith("x"))
+        assert r.bound <= 1e-9
+        for i in range(m):
+            assert abs(Fraction(r[f"x{i}"]) - Fraction(1, 2 ** (m - i))) <= Fraction(r.bound)
+
+    @pytest.mark.parametrize("family", ["sticky", "slow-loop", "tie"])
+    def test_500_states_answer_at_the_default_precision(self, family):
+        G = hard_world(family, 500)
+        r = rv.return_probability(G, {"goal"})
+        assert r.bound <= 1e-9 and r.method == "policy-iteration"
+        # The answer is the value of the returned policy, within twice the bound.
+        pol = rv.return_probability(G, {"goal"}, policy=True).policy
+        H = lts.from_transitions([], states=G.nodes)
+        for x, a in pol.items():
+            for t in lts.post(G, x, a):
+                H.add_edge(x, t, key=a, prob=G[x][t][a]["prob"])
+        chain = rv.return_probability(H, {"goal"})
+        assert max(abs(r[x] - chain[x]) for x in G) <= 2 * r.bound + chain.bound
+
+    def test_all_pairs_of_a_120_state_loop_answer(self):
+        G = hard_world("slow-loop", 120, eps=2.0**-30)
+        p = rv.reversibility_probability(G)
+        m = 59
+        assert p.bound <= 1e-9
+        # After a: back at once from y (1 - eps); from the next gadget, all the way round.
+        eps = Fraction(2) ** -30
+        for i in range(m):
+            around = Fraction(1, 2 ** (m - i - 1)) if i + 1 < m else Fraction(1)
+            around *= Fraction(1, 2**i)  # from the goal through x0 ... back to x_i
+            truth = (1 - eps) + eps / 2 * around
+            assert abs(Fraction(p[f"x{i}", "a"]) - truth) <= Fraction(p.bound), i
+
+
 class TestWithin:
     @given(worlds(max_transitions=10), st.data(), st.integers(0, 4))
     def test_bounded_horizon_equals_exact_backward_induction(self, G, data, k):
@@ -372,6 +500,126 @@ class TestWithin:
         r = rv.return_probability(G, {2}, within=2, policy=True)
         # (steps left, state) -> action: with 1 step left {1: "b"}, with 2 {0: "a", 1: "b"}
         assert r[0] == 1.0 and dict(r.policy) == {(1, 1): "b", (2, 0): "a", (2, 1): "b"}
+
+
+class TestStationaryHorizons:
+    """Item 4: a bounded horizon stops as soon as the values stop changing."""
+
+    def three_states(self):
+        return mdp_from([("s", "a", "t", 0.5), ("s", "a", "s", 0.5), ("t", "b", "s", 1.0)])
+
+    def test_a_huge_horizon_on_three_states_answers(self):
+        # 10**6 steps used to cost 36 s; the values are stationary after a few dozen.
+        G = mdp_from([("s", "a", "t", 0.5), ("s", "a", "u", 0.5), ("t", "b", "s", 1.0)])
+        r = rv.return_probability(G, {"s"}, within=10**6)
+        assert r.iterations < 1000
+        assert dict(r) == {"s": 1.0, "t": 1.0, "u": 0.0}
+
+    @pytest.mark.parametrize("k", [0, 1, 2, 7, 40, 200])
+    def test_the_values_are_those_of_every_step(self, k):
+        # Slow convergence to 1/2: iterating k times and stopping early agree bit for bit.
+        G = mdp_from(
+            [
+                ("x", "a", "y", 0.75),
+                ("x", "a", "goal", 0.125),
+                ("x", "a", "hole", 0.125),
+                ("y", "b", "x", 1.0),
+                ("y", "c", "hole", 1.0),
+            ]
+        )
+        C = lts.compile(G)
+        P = C_matrix(C)
+        ps, _, _ = C.pairs()
+        goal = C.state_index("goal")
+        V = np.zeros(C.n_states)
+        V[goal] = 1.0
+        for _ in range(k):
+            q = P @ V
+            new = np.zeros(C.n_states)
+            np.maximum.at(new, ps, q)
+            V = np.where(np.arange(C.n_states) == goal, 1.0, new)
+        r = rv.return_probability(C, {"goal"}, within=k)
+        assert r.array.tolist() == V.tolist()
+
+    def test_a_trillion_steps_of_all_pairs_answer(self):
+        G = mdp_from(
+            [
+                ("x", "a", "y", 0.75),
+                ("x", "a", "x", 0.125),
+                ("x", "a", "hole", 0.125),
+                ("y", "b", "x", 1.0),
+            ]
+        )
+        p = rv.reversibility_probability(G, within=10**12)
+        q = rv.reversibility_probability(G)
+        for pair, value in p.items():
+            assert abs(value - q[pair]) <= 1e-12, pair
+
+    def test_the_policy_of_a_huge_horizon_is_the_stationary_one(self):
+        G = mdp_from([(0, "a", 1, 1.0), (1, "b", 2, 1.0), (1, "c", 1, 1.0)])
+        r = rv.return_probability(G, {2}, within=10**9, policy=True)
+        assert r.policy[10**9, 0] == "a" and r.policy[10**9, 1] == "b"
+        assert r.policy[1, 1] == "b" and (1, 0) not in r.policy
+        assert len(r.policy) == 2 * 10**9 - 1
+        with pytest.raises(KeyError):
+            r.policy[10**9 + 1, 0]
+
+
+class TestPrecisionFloor:
+    """Item 5: a precision at or below the rounding allowance can never be met."""
+
+    @pytest.mark.parametrize("precision", [1e-15, 1e-14, 1e-300])
+    def test_refused_at_once_naming_the_smallest_accepted(self, precision):
+        G = mdp_from([("x", "go", "y", 1.0), ("y", "go", "x", 0.5), ("y", "go", "goal", 0.5)])
+        for ask in (
+            lambda: rv.return_probability(G, {"goal"}, precision=precision),
+            lambda: rv.reversibility_probability(G, precision=precision),
+            lambda: rv.probability.pair_return_probability(G, "x", "go", precision=precision),
+        ):
+            with pytest.raises(OptionError, match=r"greater than 1e-14"):
+                ask()
+
+    def test_just_above_the_floor_is_accepted(self):
+        G = mdp_from([("x", "go", "goal", 0.5), ("x", "go", "hole", 0.5)])
+        assert rv.return_probability(G, {"goal"}, precision=2e-14)["x"] == 0.5
+
+
+class TestRoundingIsReported:
+    """Item 19: answers found by floating-point arithmetic report its allowance."""
+
+    def test_bounded_horizons_report_the_rounding_allowance(self):
+        G = mdp_from([("x", "a", "goal", 0.1), ("x", "a", "x", 0.9)])
+        r = rv.return_probability(G, {"goal"}, within=30)
+        exact = 1 - Fraction(9, 10) ** 30
+        assert r.bound > 0.0
+        assert abs(Fraction(r["x"]) - exact) <= Fraction(r.bound)
+        H = mdp_from(
+            [
+                ("x", "a", "y", 0.75),
+                ("x", "a", "hole", 0.25),
+                ("y", "b", "x", 0.5),
+                ("y", "b", "y", 0.5),
+            ]
+        )
+        p = rv.reversibility_probability(H, within=3)
+        assert p["x", "a"] == 0.75 * 0.875 and p.bound > 0.0
+
+    def test_expected_times_report_a_bound_that_holds(self):
+        # Expected steps near 1e8: the float answer is off by far more than 1e-14.
+        eps = Fraction(1, 2**27)
+        G = mdp_from(
+            [("x", "a", "goal", float(eps)), ("x", "a", "y", float(1 - eps)), ("y", "b", "x", 1.0)]
+        )
+        t = rv.expected_return_time(G, {"goal"})
+        exact_x = (1 + (1 - eps)) / eps  # t_x = 1 + (1 - eps)(1 + t_x)
+        assert t.bound > 0.0
+        assert abs(Fraction(t["x"]) - exact_x) <= Fraction(t.bound)
+        assert abs(Fraction(t["y"]) - (1 + exact_x)) <= Fraction(t.bound)
+
+    def test_exact_answers_still_report_zero(self):
+        G = mdp_from([("x", "a", "goal", 1.0)])
+        assert rv.return_probability(G, {"goal"}).bound == 0.0
+        assert rv.return_probability(G, {"goal"}, within=0).bound == 0.0
 
 
 class TestReversibilityProbabilityLaw:
