@@ -29,12 +29,15 @@ from lts.core import (
 from lts.errors import (
     BudgetExceeded,
     ExplorationError,
+    ExplorationInterrupted,
     LtsError,
     LtsFormatError,
     LtsTypeError,
+    OutcomeError,
+    OutcomeTypeError,
     ReversibilityError,
 )
-from lts.exploration import explore
+from lts.exploration import explore, explore_arrays
 from lts.gym import from_gymnasium
 from lts.labels import Path
 from lts.paths import DEFAULT_PATH_BUDGET, loops, path_closure, post_sequence
@@ -44,9 +47,12 @@ __all__ = [
     "BudgetExceeded",
     "CompiledLTS",
     "ExplorationError",
+    "ExplorationInterrupted",
     "LtsError",
     "LtsFormatError",
     "LtsTypeError",
+    "OutcomeError",
+    "OutcomeTypeError",
     "Path",
     "ReversibilityError",
     "actions",
@@ -54,6 +60,7 @@ __all__ = [
     "compile",
     "enabled",
     "explore",
+    "explore_arrays",
     "from_gymnasium",
     "from_transitions",
     "is_deterministic",

@@ -317,6 +317,7 @@ class CompiledLTS:
         graph: dict[str, Any] | None = None,
         duplicates: int = 0,
         presorted: bool = False,
+        out_ptr: npt.NDArray[np.int64] | None = None,
     ) -> None:
         n = len(states)
         # Arrays of another dtype are checked before the cast, which would wrap
@@ -352,8 +353,13 @@ class CompiledLTS:
         self.src, self.act, self.dst = src, act, dst
         self.duplicates = duplicates
         self.graph = dict(graph or {})
-        self.out_ptr = np.zeros(n + 1, dtype=np.int64)
-        np.cumsum(np.bincount(src, minlength=n), out=self.out_ptr[1:])
+        if presorted and out_ptr is not None:
+            # Offsets the caller built with the sorted arrays (lts.explore_arrays):
+            # the bincount below would make temporaries of 16 bytes per transition.
+            self.out_ptr = _checked_offsets(out_ptr, n, len(src))
+        else:
+            self.out_ptr = np.zeros(n + 1, dtype=np.int64)
+            np.cumsum(np.bincount(src, minlength=n), out=self.out_ptr[1:])
         # The backward index is built on first use: classification does not need it.
         self._backward: tuple[IntArray, IntArray, npt.NDArray[np.int64]] | None = None
         self._state_index: dict[Hashable, int] | None = None
@@ -811,6 +817,21 @@ class CompiledLTS:
             f"<CompiledLTS: {self.n_states} states, {self.n_actions} actions, "
             f"{self.n_transitions} transitions>"
         )
+
+
+def _checked_offsets(out_ptr: Any, n: int, m: int) -> npt.NDArray[np.int64]:
+    """CSR offsets given with presorted transitions: ``n + 1`` int64, ``0..m``, in order."""
+    shape = (n + 1,)
+    if not isinstance(out_ptr, np.ndarray) or out_ptr.dtype != np.int64 or out_ptr.shape != shape:
+        raise LtsTypeError(f"out_ptr must be an int64 array of shape ({n + 1},)")
+    if int(out_ptr[0]) != 0 or int(out_ptr[-1]) != m:
+        raise LtsError(f"out_ptr must run from 0 to the {m} transitions")
+    step = 1 << 20  # checked a chunk at a time, without a temporary of the array's size
+    for lo in range(0, n, step):
+        chunk = out_ptr[lo : lo + step + 1]
+        if bool((chunk[1:] < chunk[:-1]).any()):
+            raise LtsError("out_ptr must be nondecreasing")
+    return out_ptr
 
 
 def _labels(states: Any) -> list[Hashable] | IntegerStates:

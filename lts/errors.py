@@ -14,9 +14,12 @@ from __future__ import annotations
 __all__ = [
     "BudgetExceeded",
     "ExplorationError",
+    "ExplorationInterrupted",
     "LtsError",
     "LtsFormatError",
     "LtsTypeError",
+    "OutcomeError",
+    "OutcomeTypeError",
     "ReversibilityError",
 ]
 
@@ -129,4 +132,76 @@ class ExplorationError(ReversibilityError):
     def __init__(self, message: str, *, state: object, trace: tuple[object, ...]) -> None:
         self.state = state
         self.trace = trace
+        super().__init__(message)
+
+
+class OutcomeError(ExplorationError, LtsError):
+    """The successor function gave outcomes that do not make a world.
+
+    A probability outside ``[0, 1]``, the probabilities of a state-action
+    pair that do not sum to 1 (within ``1e-9``), a pair given both with and
+    without probabilities, or (for :func:`lts.explore_arrays`) arrays whose
+    shapes, indices or action ids are wrong. Both an
+    :class:`ExplorationError` (it names the state and a shortest trace to
+    it) and an :class:`LtsError`, the class :func:`lts.from_gymnasium`
+    raises for a table whose probabilities do not sum to 1.
+
+    Examples
+    --------
+    >>> import lts
+    >>> try:
+    ...     lts.explore("s", lambda s: [("go", "s", 0.5)] if s == "s" else [])
+    ... except lts.OutcomeError as err:
+    ...     print(err)
+    the probabilities of pair ('s', 'go') sum to 0.5, not 1 (within 1e-09); it is an initial state
+    """
+
+
+class OutcomeTypeError(OutcomeError, LtsTypeError):
+    """An outcome of the wrong type: a probability that is not a real number, arrays of floats.
+
+    Both an :class:`OutcomeError` and an :class:`LtsTypeError` (so a
+    :class:`TypeError`).
+
+    Examples
+    --------
+    >>> import lts
+    >>> try:
+    ...     lts.explore(0, lambda s: [("go", 0, "1")])
+    ... except TypeError as err:
+    ...     print(type(err).__name__)
+    OutcomeTypeError
+    """
+
+
+class ExplorationInterrupted(KeyboardInterrupt):
+    """An exploration stopped by an interrupt (``Ctrl-C``), with how far it got.
+
+    A :class:`KeyboardInterrupt`, so that an interrupt still ends a program
+    that does not catch it (and ``except Exception`` does not swallow it);
+    raised ``from`` the original interrupt once every worker process the
+    exploration started has ended.
+
+    Parameters
+    ----------
+    message : str
+        What was interrupted, and where.
+    states : int
+        States seen so far.
+    transitions : int
+        Transitions recorded so far.
+    level : int
+        The breadth-first level being expanded.
+
+    Examples
+    --------
+    >>> err = ExplorationInterrupted("stopped", states=10, transitions=25, level=3)
+    >>> isinstance(err, KeyboardInterrupt), err.states, err.transitions, err.level
+    (True, 10, 25, 3)
+    """
+
+    def __init__(self, message: str, *, states: int, transitions: int, level: int) -> None:
+        self.states = states
+        self.transitions = transitions
+        self.level = level
         super().__init__(message)

@@ -1,114 +1,119 @@
-"""Turn a system given by a successor function into a world (SPEC §9).
+"""Turn a system given by a successor function into a world (SPEC §9, §12).
 
 Users have code, not graphs: a puzzle, a state machine, an environment whose
 state can be copied. :func:`explore` runs a breadth-first search from the
 initial states, calling ``successors(state)`` once per state it expands, and
-records what it saw as a world (SPEC §2.1). Bounds stop it early; the states
-it saw but did not expand are kept in ``G.graph["frontier"]`` so that
+records what it saw as a world (SPEC §2.1): a networkx graph, or with
+``compiled=True`` the array form directly; with ``workers=`` the states are
+partitioned over processes or a Dask cluster. :func:`explore_arrays` is the
+same search for systems whose states fit in 64 bits and whose successor
+function works on arrays of them. Bounds stop either early; the states seen
+but not expanded are kept in ``graph["frontier"]`` so that
 :func:`reversibility.check` never mistakes truncation for irreversibility.
 """
 
 from __future__ import annotations
 
 import gc
-import sys
-from collections.abc import Callable, Hashable, Iterable
-from typing import Any
+from collections.abc import Callable, Hashable, Iterable, Sequence
+from typing import Any, Literal, overload
 
 import networkx as nx
+import numpy as np
+import numpy.typing as npt
 
+from lts import _search
 from lts._validate import require_hashable
-from lts.errors import ExplorationError, LtsError, LtsTypeError
+from lts.compiled import CompiledLTS
+from lts.errors import ExplorationError, ExplorationInterrupted, LtsError, LtsTypeError
 from lts.labels import Path
 
-__all__ = ["explore"]
+__all__ = ["explore", "explore_arrays"]
 
 #: Explorations that expand more states than this show a progress bar on a terminal.
 PROGRESS_AFTER = 10_000
-#: The bar is updated once per this many expanded states (an update per state costs time).
+#: States expanded between two looks at the bar (and at the clock): an update per state costs time.
 _PROGRESS_EVERY = 1024
+
+#: The value of ``scheduler`` that starts a Dask ``LocalCluster`` for the call.
+LOCAL_CLUSTER = "local-cluster"
 
 
 def _check_bound(name: str, value: Any, *, least: int) -> int | None:
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, int):
+    if isinstance(value, bool) or not isinstance(value, int | np.integer):
         raise LtsTypeError(f"{name}={value!r} must be None or an integer of at least {least}")
     if value < least:
         raise LtsError(f"{name}={value!r} must be None or an integer of at least {least}")
-    return value
+    return int(value)
 
 
-def _shortest_trace(
-    initial: Iterable[Hashable],
-    pred: dict[Hashable, dict[Hashable, dict[Hashable, Any]]],
-    target: Hashable,
-) -> Path:
-    """A shortest action sequence from an initial state to ``target`` in the part built so far.
+def _check_flag(name: str, value: Any, *, optional: bool = False) -> Any:
+    if (value is None and optional) or isinstance(value, bool):
+        return value
+    raise LtsTypeError(f"{name}={value!r} must be {'None or ' if optional else ''}a bool")
 
-    The search is breadth-first, so every seen state was reached by an
-    expanded one along a shortest path; a backward BFS over the recorded
-    predecessors finds it.
+
+class _Paused:
+    """Pause the cyclic garbage collector for a block, restoring what the caller had.
+
+    The search creates millions of objects that live as long as the world;
+    the collector would rescan them again and again as they grow (it
+    tripled the time at 10^6 transitions).
     """
-    starts = set(initial)
-    if target in starts:
-        return Path()
-    back: dict[Hashable, tuple[Hashable, Hashable]] = {}
-    level = [target]
-    seen = {target}
-    while level:
-        nxt = []
-        for v in level:
-            for u, keys in pred.get(v, {}).items():
-                if u in seen:
-                    continue
-                seen.add(u)
-                back[u] = (v, next(iter(keys)))
-                if u in starts:
-                    actions = []
-                    x = u
-                    while x != target:
-                        x, a = back[x]
-                        actions.append(a)
-                    return Path(actions)
-                nxt.append(u)
-        level = nxt
-    return Path()  # pragma: no cover - every seen state is reachable
+
+    def __enter__(self) -> None:
+        self.collecting = gc.isenabled()
+        gc.disable()
+
+    def __exit__(self, *exc: object) -> None:
+        if self.collecting:
+            gc.enable()
 
 
-class _Progress:
-    """A tqdm bar that appears only on a terminal and only once an exploration is large."""
+@overload
+def explore(
+    initial: Any,
+    successors: Callable[[Any], Iterable[tuple[Any, ...]]],
+    *,
+    max_states: int | None = ...,
+    max_depth: int | None = ...,
+    key: Callable[[Any], Hashable] | None = ...,
+    progress: bool | None = ...,
+    compiled: Literal[False] = ...,
+    workers: int | None = ...,
+    scheduler: Any = ...,
+) -> nx.MultiDiGraph: ...
 
-    def __init__(self, enabled: bool | None, total: int | None) -> None:
-        if enabled is None:
-            enabled = sys.stderr.isatty()
-        self.enabled = enabled
-        self.total = total
-        self.bar: Any = None
 
-    def update(self, expanded: int) -> None:
-        if not self.enabled or expanded < PROGRESS_AFTER:
-            return
-        if self.bar is None:
-            from tqdm.auto import tqdm
-
-            self.bar = tqdm(total=self.total, unit=" states", desc="explore", leave=False)
-        self.bar.update(expanded - self.bar.n)
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
+@overload
+def explore(
+    initial: Any,
+    successors: Callable[[Any], Iterable[tuple[Any, ...]]],
+    *,
+    max_states: int | None = ...,
+    max_depth: int | None = ...,
+    key: Callable[[Any], Hashable] | None = ...,
+    progress: bool | None = ...,
+    compiled: Literal[True],
+    workers: int | None = ...,
+    scheduler: Any = ...,
+) -> CompiledLTS: ...
 
 
 def explore(
     initial: Any,
-    successors: Callable[[Any], Iterable[tuple[Hashable, Any]]],
+    successors: Callable[[Any], Iterable[tuple[Any, ...]]],
     *,
     max_states: int | None = None,
     max_depth: int | None = None,
     key: Callable[[Any], Hashable] | None = None,
     progress: bool | None = None,
-) -> nx.MultiDiGraph:
+    compiled: bool = False,
+    workers: int | None = None,
+    scheduler: Any = None,
+) -> nx.MultiDiGraph | CompiledLTS:
     """Build the world reachable from ``initial`` by breadth-first search.
 
     Parameters
@@ -118,11 +123,17 @@ def explore(
         tuple included, since robot states are tuples) is one state.
     successors : callable
         ``successors(state)`` returns an iterable of ``(action, next_state)``
-        pairs. The same action with several next states is nondeterminism;
-        a repeated pair is one transition.
+        pairs, or of ``(action, next_state, probability)`` triples for a
+        probabilistic system (a Markov decision process). The same action
+        with several next states is nondeterminism; a repeated pair is one
+        transition, and a repeated triple one transition whose probability
+        is their sum. The iterable is consumed lazily (a generator may be
+        endless if a bound cuts it).
     max_states : int, optional
-        At most this many states in the world. A state whose new successors
-        would exceed it is not expanded, and the search stops there.
+        At most this many states in the world, which bounds the memory as
+        well as the work. A state whose successors would exceed it is not
+        expanded (it stays in the frontier, with no transitions, and the
+        states it found are dropped), and the search stops there.
     max_depth : int, optional
         States at this many steps from an initial state are not expanded.
     key : callable, optional
@@ -130,48 +141,104 @@ def explore(
         form). ``successors`` is called on the first state seen with each
         key. Without it the states themselves are the nodes.
     progress : bool, optional
-        Show a tqdm progress bar once more than :data:`PROGRESS_AFTER`
-        states are expanded. The default shows it only when standard error
-        is a terminal.
+        Show a tqdm progress bar (states, transitions, level, states per
+        second) once more than :data:`PROGRESS_AFTER` states are expanded.
+        The default shows it only when standard error is a terminal;
+        ``False`` never does.
+    compiled : bool, default False
+        Return a :class:`~lts.CompiledLTS` built directly from the search's
+        arrays, without a networkx graph in between.
+    workers : int, optional
+        Partition the states over this many processes. More than 1 with no
+        ``scheduler`` starts local worker processes; 1 (or None) with no
+        ``scheduler`` searches in this process.
+    scheduler : None, str or distributed.Client
+        ``"local-cluster"`` starts a Dask ``LocalCluster`` of ``workers``
+        processes for the call; another string is the address of a Dask
+        scheduler (``"tcp://host:8786"``) whose workers have this library
+        installed; a ``distributed.Client`` is used as it is and left open.
+        Dask is the optional ``cluster`` extra.
 
     Returns
     -------
-    networkx.MultiDiGraph
-        The world, with actions as edge keys. ``G.graph["initial"]`` is the
-        frozenset of initial states and ``G.graph["frontier"]`` the frozenset
-        of states seen but not expanded because a bound stopped the search
-        (empty when the exploration is complete). A frontier state has no
-        outgoing transitions in ``G``; every other state has all of its own.
+    networkx.MultiDiGraph or CompiledLTS
+        The world, with actions as edge keys (and ``prob`` on the edges of
+        triples). ``graph["initial"]`` is the frozenset of initial states
+        and ``graph["frontier"]`` the frozenset of states seen but not
+        expanded because a bound stopped the search (empty when the
+        exploration is complete). A frontier state has no outgoing
+        transitions; every other state has all of its own. Nodes (or
+        ``C.states``) are in discovery order; a compiled world numbers its
+        actions as :func:`~lts.compile` would number the graph's, and its
+        ``prob`` is aligned with its transitions (``nan`` for a pair
+        without probabilities), or ``None`` if no triple came.
 
     Raises
     ------
     ExplorationError
-        If ``successors`` (or ``key``) raises, returns something that is not
-        an iterable of pairs, or gives an unhashable state or action. The
-        message names the state and a shortest action sequence from an
-        initial state to it; the original exception is the ``__cause__``.
+        If ``successors`` or ``key`` raises (the message names which),
+        returns something that is not an iterable of pairs or triples,
+        gives an unhashable state or action, or changes a state after it
+        was stored (its hash or equality is then no longer the one it was
+        stored with). The message names the state and a shortest action
+        sequence from an initial state to it; the original exception is the
+        ``__cause__``.
+    OutcomeError
+        (an ``ExplorationError`` and an ``LtsError``) If the probabilities
+        of a state-action pair do not sum to 1 within ``1e-9``, one is not
+        in ``[0, 1]``, or a pair mixes pairs and triples;
+        :class:`~lts.OutcomeTypeError` if a probability is not a real
+        number (a bool, a string).
+    ExplorationInterrupted
+        (a ``KeyboardInterrupt``) On an interrupt, with the counts so far,
+        once every worker process has ended.
     LtsTypeError
         If ``successors`` or ``key`` is not callable, a bound is not an
-        integer, or an initial state is unhashable (without ``key=``).
+        integer, an option has the wrong type, an initial state is
+        unhashable (without ``key=``), or ``successors`` cannot be sent to
+        worker processes.
     LtsError
-        On a negative bound, or fewer ``max_states`` than initial states.
+        On a negative bound, fewer ``max_states`` than initial states, or
+        Dask asked for but not installed or not reachable.
 
     See Also
     --------
+    explore_arrays : the same search on int64 codes, with array successors.
     reversibility.check : classify the explored world, with witnesses.
 
     Notes
     -----
     ``O(n + m)`` for ``n`` states and ``m`` transitions, plus the calls of
-    ``successors``: one per expanded state. The world is filled in
-    networkx's own adjacency layout as the search goes, rather than through
-    ``add_edge``, which would cost several times the search itself
-    (``benchmarks/bench_explore.py``). Python's cyclic garbage collector is
-    paused during the search (it would rescan the growing world again and
-    again) and restored afterwards, also when ``successors`` raises.
+    ``successors``: one per expanded state. The search keeps a dictionary
+    of the states and records the transitions in int32 arrays
+    (``lts._explore``, a compiled loop, or its pure-Python twin); the
+    compiled world is made from those arrays, the graph by filling
+    networkx's adjacency directly, which is several times faster than
+    ``add_edge`` (``benchmarks/bench_explore.py``). Python's cyclic garbage
+    collector is paused during the search and restored afterwards, also
+    when ``successors`` raises.
 
     The frontier is what was *not expanded*: a state at the depth bound is
-    in it even if it has no successors, since the search never asked.
+    in it even if it has no successors, since the search never asked. A
+    state whose expansion ``max_states`` cuts is in it too, with none of
+    its transitions, so that the frontier's rule (no transitions there,
+    all transitions everywhere else) holds for :func:`reversibility.check`.
+
+    A state must not change once :func:`explore` has it: ``successors``
+    returns new states rather than modifying the one it is given. A change
+    of a stored state's hash is detected (after each expansion, and for
+    every state at the end) and reported, never turned into a second node.
+
+    With ``workers``, states are owned by the process their stable hash
+    (the same in every process: Python's ``hash`` of strings is not) picks;
+    each level's successors are sent to their owners, which keep what is
+    new. The result is the serial one exactly, node order included.
+    ``successors`` and ``key`` must pickle (functions defined at module
+    level; Dask's cloudpickle also sends lambdas); a script that starts
+    local worker processes guards its entry point with
+    ``if __name__ == "__main__":``. Each level costs a round trip to every
+    worker, so the processes pay when a call of ``successors`` is costly
+    (tens of microseconds and more).
 
     Examples
     --------
@@ -187,6 +254,16 @@ def explore(
     >>> H = lts.explore(0, lambda x: [("inc", (x + 1) % 4)], max_depth=2)
     >>> sorted(H.edges(keys=True)), H.graph["frontier"]
     ([(0, 1, 'inc'), (1, 2, 'inc')], frozenset({2}))
+
+    The same world in array form, and a coin with probabilities:
+
+    >>> C = lts.explore(0, lambda x: [("inc", (x + 1) % 4), ("reset", 0)], compiled=True)
+    >>> C.states, C.n_transitions, C.graph["initial"]
+    ([0, 1, 2, 3], 8, frozenset({0}))
+    >>> coin = lts.explore("toss", lambda s: [("flip", "heads", 0.5), ("flip", "tails", 0.5)]
+    ...                    if s == "toss" else [], compiled=True)
+    >>> coin.prob.tolist()
+    [0.5, 0.5]
     """
     if not callable(successors):
         raise LtsTypeError(f"successors={successors!r} must be a callable: state -> pairs")
@@ -194,137 +271,273 @@ def explore(
         raise LtsTypeError(f"key={key!r} must be None or a callable: state -> hashable value")
     max_states = _check_bound("max_states", max_states, least=0)
     max_depth = _check_bound("max_depth", max_depth, least=0)
+    workers = _check_bound("workers", workers, least=1)
+    progress = _check_flag("progress", progress, optional=True)
+    compiled = _check_flag("compiled", compiled)
+    if not (scheduler is None or isinstance(scheduler, str) or hasattr(scheduler, "submit")):
+        raise LtsTypeError(
+            f"scheduler must be None, {LOCAL_CLUSTER!r}, a Dask scheduler's address or a "
+            f"distributed.Client, got {type(scheduler).__name__}"
+        )
     starts = list(initial) if isinstance(initial, list) else [initial]
-    G = nx.MultiDiGraph()
-    # networkx's layout: node -> attrs; succ[u][v] is the {key: attrs} dict
-    # that pred[v][u] shares (see networkx.MultiDiGraph.add_edge).
-    node: dict[Hashable, dict[str, Any]] = G._node
-    succ: dict[Hashable, dict[Hashable, dict[Hashable, Any]]] = G._succ
-    pred: dict[Hashable, dict[Hashable, dict[Hashable, Any]]] = G._pred
-    rep: dict[Hashable, Any] | None = None if key is None else {}
-    level: list[Hashable] = []
+    if key is None:
+        for x in starts:
+            require_hashable(x, "initial state")
+    bar = _search.Progress(progress, max_states, after=PROGRESS_AFTER)
+    with _Paused():
+        try:
+            if scheduler is None and (workers is None or workers == 1):
+                rec = _serial(starts, successors, key, max_states, max_depth, bar)
+            else:
+                from lts import _parallel
+
+                rec = _parallel.explore(
+                    starts,
+                    successors,
+                    key,
+                    max_states=max_states,
+                    max_depth=max_depth,
+                    workers=workers,
+                    scheduler=scheduler,
+                    progress=bar,
+                )
+            core = _search.compiled_core or _search.python_core
+            return _search.to_compiled(rec, core) if compiled else _search.to_graph(rec)
+        finally:
+            bar.close()
+
+
+def _initial(
+    starts: list[Any], key: Callable[[Any], Hashable] | None
+) -> tuple[dict[Hashable, int], list[Hashable], list[Any] | None]:
+    """The index, labels and (with ``key``) representatives of the initial states."""
+    index: dict[Hashable, int] = {}
+    labels: list[Hashable] = []
+    reps: list[Any] | None = None if key is None else []
     for x in starts:
         if key is None:
-            require_hashable(x, "initial state")
-        k = _key_of(key, x, Path(), None)
-        if k not in node:
-            node[k] = {}
-            succ[k] = {}
-            pred[k] = {}
-            level.append(k)
-            if rep is not None:
-                rep[k] = x
-    if max_states is not None and len(level) > max_states:
-        raise LtsError(f"max_states={max_states} is fewer than the {len(level)} initial states")
-    G.graph["initial"] = frozenset(level)
-    frontier: list[Hashable] = []
-    bar = _Progress(progress, max_states)
-    expanded = 0
-    depth = 0
-    # The cyclic collector would rescan the growing world over and over (it
-    # tripled the time at 10^6 transitions); it is paused during the search
-    # and restored after it. The world itself holds no cycles to collect.
-    collecting = gc.isenabled()
-    gc.disable()
+            k = x
+        else:
+            try:
+                k = key(x)
+            except Exception as err:
+                raise ExplorationError(
+                    f"key({x!r}) failed with {type(err).__name__}: {err}; it is an initial state",
+                    state=x,
+                    trace=Path(),
+                ) from err
+            try:
+                hash(k)
+            except TypeError as err:
+                raise ExplorationError(
+                    f"initial state {x!r} has the unhashable key {k!r}; "
+                    "states (or their key=) must be hashable",
+                    state=x,
+                    trace=Path(),
+                ) from err
+        if index.setdefault(k, len(labels)) == len(labels):
+            labels.append(k)
+            if reps is not None:
+                reps.append(x)
+    return index, labels, reps
+
+
+def _serial(
+    starts: list[Any],
+    successors: Callable[[Any], Any],
+    key: Callable[[Any], Hashable] | None,
+    max_states: int | None,
+    max_depth: int | None,
+    bar: _search.Progress,
+    core: _search.Core | None = None,
+) -> _search.Recording:
+    """The search in this process: level by level, a chunk of states per call of the core."""
+    core = core or _search.compiled_core or _search.python_core
+    index, labels, reps = _initial(starts, key)
+    n_initial = len(labels)
+    if max_states is not None and n_initial > max_states:
+        raise LtsError(f"max_states={max_states} is fewer than the {n_initial} initial states")
+    tape = core.Tape()
+    act_index: dict[Hashable, int] = {}
+    actions: list[Hashable] = []
+    limit = -1 if max_states is None else max_states
+    lo, depth = 0, 0
     try:
-        while level:
+        while lo < len(labels):
             if max_depth is not None and depth >= max_depth:
-                frontier.extend(level)
                 break
-            nxt: list[Hashable] = []
-            for i, u in enumerate(level):
-                state = u if rep is None else rep[u]
-                try:
-                    if key is None and max_states is None:
-                        out = succ[u]
-                        keys: dict[Hashable, Any]
-                        # Ordered so that a new state is hashed as few times as possible
-                        # (tuple states rehash on every lookup).
-                        for a, v in successors(state):
-                            if v not in node:
-                                node[v] = {}
-                                succ[v] = {}
-                                out[v] = keys = {a: {}}
-                                pred[v] = {u: keys}
-                                nxt.append(v)
-                            elif v in out:
-                                keys = out[v]
-                                if a not in keys:
-                                    keys[a] = {}
-                            else:
-                                out[v] = pred[v][u] = {a: {}}
-                        expanded += 1
-                        if not expanded % _PROGRESS_EVERY:
-                            bar.update(expanded)
-                        continue
-                    pairs = [(a, v, _key_of(key, v, None, u)) for a, v in successors(state)]
-                    hash(tuple(a for a, _, _ in pairs))
-                except ExplorationError:
-                    raise
-                except Exception as err:
-                    _fail(G, u, err)
-                if max_states is not None:
-                    new = {k for _, _, k in pairs if k not in node}
-                    if len(node) + len(new) > max_states:
-                        frontier.extend(level[i:])
-                        frontier.extend(nxt)
-                        level = []
-                        nxt = []
-                        break
-                out = succ[u]
-                for a, v, k in pairs:
-                    found = out.get(k)
-                    if found is None:
-                        if k not in node:
-                            node[k] = {}
-                            succ[k] = {}
-                            pred[k] = {}
-                            nxt.append(k)
-                            if rep is not None:
-                                rep[k] = v
-                        out[k] = pred[k][u] = {a: {}}
-                    elif a not in found:
-                        found[a] = {}
-                expanded += 1
-                if not expanded % _PROGRESS_EVERY:
-                    bar.update(expanded)
-            level = nxt
-            depth += 1
-    finally:
-        if collecting:
-            gc.enable()
-        bar.close()
-    G.graph["frontier"] = frozenset(frontier)
-    return G
-
-
-def _key_of(key: Callable[[Any], Hashable] | None, x: Any, trace: Path | None, parent: Any) -> Any:
-    """``key(x)``, checked to be hashable; failures name the state (initial ones here)."""
-    k = x if key is None else key(x)
-    try:
-        hash(k)
-    except TypeError as err:
-        if trace is None:
-            raise  # reported by the caller, which knows the parent's trace
-        raise ExplorationError(
-            f"initial state {x!r} has the unhashable key {k!r}; "
-            "states (or their key=) must be hashable",
-            state=k,
-            trace=trace,
+            end = len(labels)  # this level is lo..end-1
+            while lo < end:
+                hi = min(lo + _PROGRESS_EVERY, end)
+                status = core.expand(
+                    tape,
+                    successors,
+                    key,
+                    index,
+                    labels,
+                    reps,
+                    act_index,
+                    actions,
+                    lo,
+                    hi,
+                    limit,
+                    _search.real,
+                )
+                if status[0] == _search.DONE:
+                    lo = hi
+                    bar.update(states=len(labels), expanded=lo, transitions=tape.m, level=depth)
+                    continue
+                if status[0] == _search.CUT:
+                    break
+                rec = _search.Recording.from_tape(tape, labels, actions, n_initial)
+                raise _search.outcome_error(status, rec, reps)
+            else:
+                depth += 1
+                continue
+            break
+        bad = core.verify(index, labels)
+    except KeyboardInterrupt as err:
+        raise ExplorationInterrupted(
+            f"exploration interrupted after {len(labels)} states ({tape.expanded} expanded) and "
+            f"{tape.m} transitions, at level {depth}",
+            states=len(labels),
+            transitions=tape.m,
+            level=depth,
         ) from err
-    return k
+    rec = _search.Recording.from_tape(tape, labels, actions, n_initial)
+    if bad >= 0:
+        raise _search.changed_state(rec, bad)
+    return rec
 
 
-def _fail(G: nx.MultiDiGraph, u: Hashable, err: Exception) -> None:
-    """Re-raise ``err`` from expanding ``u`` as an :class:`ExplorationError` with a trace."""
-    trace = _shortest_trace(G.graph["initial"], G._pred, u)
-    where = (
-        "the state is reached from an initial state by " + " ".join(repr(a) for a in trace)
-        if trace
-        else "it is an initial state"
-    )
-    raise ExplorationError(
-        f"successors({u!r}) failed with {type(err).__name__}: {err}; {where}",
-        state=u,
-        trace=trace,
-    ) from err
+# --------------------------------------------------------------------------- arrays
+
+
+def explore_arrays(
+    initial: npt.ArrayLike,
+    successors: Callable[[npt.NDArray[np.int64]], tuple[Any, Any, Any]],
+    *,
+    max_states: int | None = None,
+    max_depth: int | None = None,
+    actions: Sequence[Hashable] | None = None,
+    progress: bool | None = None,
+) -> CompiledLTS:
+    """Explore a system whose states are int64 codes, with a vectorised successor function.
+
+    Parameters
+    ----------
+    initial : int or array_like of int
+        The initial state codes (repeats count once).
+    successors : callable
+        ``successors(codes)`` takes a 1-D int64 array of codes and returns
+        three aligned 1-D integer arrays ``(index, action, next_codes)``:
+        ``index[i]`` is the position in ``codes`` of the source of
+        transition ``i``, ``action[i]`` its action id (an int ``>= 0``) and
+        ``next_codes[i]`` the code it reaches. A state's transitions are
+        the entries with its index, in the order given; a repeated one is
+        one transition.
+    max_states : int, optional
+        At most this many states: a state whose new successors would exceed
+        it is not expanded (it stays in the frontier) and the search stops.
+        Memory is then allocated for this many states at once.
+    max_depth : int, optional
+        States at this many steps from an initial state are not expanded.
+    actions : sequence, optional
+        The action labels, by id (``actions[j]`` for id ``j``); every id
+        must index it. By default the labels are the ids ``0..k-1``, ``k``
+        one more than the largest id given.
+    progress : bool, optional
+        As for :func:`explore`.
+
+    Returns
+    -------
+    CompiledLTS
+        ``C.states`` is an :class:`~lts.compiled.IntegerStates` of the codes
+        in discovery order; ``C.graph["initial"]`` and
+        ``C.graph["frontier"]`` are frozensets of codes, by the same rules
+        as :func:`explore`'s. The world equals :func:`explore`'s on the
+        same system written state by state (same states in the same order,
+        transitions, initial states and frontier).
+
+    Raises
+    ------
+    OutcomeError
+        If ``successors`` returns arrays of other shapes or lengths, an
+        index outside ``0..len(codes)-1``, or an action id outside the
+        labels (``OutcomeTypeError`` for arrays that are not of integers).
+        The message names the first state concerned and a shortest trace.
+    ExplorationError
+        If ``successors`` raises; the batch is split until the one state it
+        fails on is found (when it fails the same way again).
+    ExplorationInterrupted
+        On an interrupt, with the counts so far.
+    LtsTypeError
+        If an argument has the wrong type (float codes, a bound that is not
+        an integer, ``successors`` not callable).
+    LtsError
+        On a negative bound, fewer ``max_states`` than initial codes, or
+        more than ``2**31 - 1`` states.
+
+    See Also
+    --------
+    explore : the same search on any hashable states.
+
+    Notes
+    -----
+    Breadth-first, in batches of up to ``2**16`` consecutive states of the
+    queue (a batch may span levels when they are small), so the search is
+    the serial one exactly and no Python object is made per state. New
+    codes are found by an open-addressing table of ``uint32`` slots (state
+    index + 1) at most half full, keyed by the codes array itself
+    (``lts._explore``; its pure-numpy twin keeps sorted runs instead).
+    Memory per state: 8 bytes of code, 8 of CSR offsets, 8–16 of table
+    during the search, and 12 per transition (source, action and target as
+    ``int32``); arrays grow in place (``realloc``), so no copy doubles
+    them. ``O(n + m)`` for ``n`` states and ``m`` transitions, plus the
+    calls of ``successors``.
+
+    Examples
+    --------
+    A counter modulo 8 with two moves, ``+1`` and ``*2``:
+
+    >>> import numpy as np
+    >>> import lts
+    >>> def moves(codes):
+    ...     k = len(codes)
+    ...     index = np.concatenate([np.arange(k), np.arange(k)])
+    ...     action = np.repeat([0, 1], k)
+    ...     return index, action, np.concatenate([(codes + 1) % 8, (codes * 2) % 8])
+    >>> C = lts.explore_arrays([0], moves, actions=["inc", "double"])
+    >>> list(C.states), C.n_transitions, C.graph["frontier"]
+    ([0, 1, 2, 3, 4, 6, 5, 7], 16, frozenset())
+    >>> D = lts.explore_arrays(0, moves, max_depth=2)
+    >>> list(D.states), D.graph["frontier"]
+    ([0, 1, 2], frozenset({2}))
+    """
+    from lts import _codes
+
+    if not callable(successors):
+        raise LtsTypeError(f"successors={successors!r} must be a callable: codes -> arrays")
+    max_states = _check_bound("max_states", max_states, least=0)
+    max_depth = _check_bound("max_depth", max_depth, least=0)
+    progress = _check_flag("progress", progress, optional=True)
+    if actions is not None:
+        if isinstance(actions, str | bytes) or not isinstance(actions, Sequence | np.ndarray):
+            raise LtsTypeError(
+                f"actions must be a sequence of labels, got {type(actions).__name__}"
+            )
+        for a in actions:
+            require_hashable(a, "action")
+    starts = _codes.initial_codes(initial)
+    bar = _search.Progress(progress, max_states, after=PROGRESS_AFTER)
+    try:
+        return _codes.search(
+            starts,
+            successors,
+            max_states=max_states,
+            max_depth=max_depth,
+            actions=None if actions is None else list(actions),
+            progress=bar,
+        )
+    finally:
+        bar.close()
