@@ -23,9 +23,9 @@
  *     codes below. ``real(p)`` converts a probability of an uncommon type to
  *     a float, or returns None if it is not a real number.
  *
- * verify(index, labels)
- *     The first i whose label no longer finds index i in ``index`` (a state
- *     whose hash or equality changed after it was stored), or -1.
+ * verify(tape, labels)
+ *     The first i whose label's hash is no longer the one noted when it was
+ *     stored (a state changed after it was stored), or -1.
  *
  * sort_segments(cnt, act, dst, prob)
  *     Sorts each state's transitions by (action, target) in place and merges
@@ -98,6 +98,8 @@ typedef struct {
     Py_ssize_t m, cap;
     int32_t *cnt;
     Py_ssize_t expanded, ccap;
+    Py_hash_t *hashes; /* of every state's label, when it was stored */
+    Py_ssize_t nh, hcap;
 } Tape;
 
 static void tape_dealloc(Tape *t)
@@ -106,6 +108,7 @@ static void tape_dealloc(Tape *t)
     PyMem_Free(t->act);
     PyMem_Free(t->prob);
     PyMem_Free(t->cnt);
+    PyMem_Free(t->hashes);
     Py_TYPE(t)->tp_free((PyObject *)t);
 }
 
@@ -175,6 +178,42 @@ static int tape_count(Tape *t, int32_t c)
     return 0;
 }
 
+static int tape_hash(Tape *t, Py_hash_t h)
+{
+    if (t->nh == t->hcap) {
+        Py_ssize_t hcap = t->hcap ? 2 * t->hcap : 1024;
+        Py_hash_t *hashes = PyMem_Realloc(t->hashes, (size_t)hcap * sizeof(Py_hash_t));
+        if (hashes == NULL) {
+            PyErr_NoMemory();
+            return -1;
+        }
+        t->hashes = hashes;
+        t->hcap = hcap;
+    }
+    t->hashes[t->nh++] = h;
+    return 0;
+}
+
+/* Note the hashes of states stored before the search (the initial ones). */
+static PyObject *tape_hash_states(Tape *t, PyObject *labels)
+{
+    PyObject *it = PyObject_GetIter(labels), *x;
+    if (it == NULL)
+        return NULL;
+    while ((x = PyIter_Next(it)) != NULL) {
+        Py_hash_t h = PyObject_Hash(x);
+        Py_DECREF(x);
+        if ((h == -1 && PyErr_Occurred()) || tape_hash(t, h) < 0) {
+            Py_DECREF(it);
+            return NULL;
+        }
+    }
+    Py_DECREF(it);
+    if (PyErr_Occurred())
+        return NULL;
+    Py_RETURN_NONE;
+}
+
 static PyObject *as_bytes(const void *data, Py_ssize_t size)
 {
     return PyBytes_FromStringAndSize(data != NULL ? (const char *)data : "", data != NULL ? size : 0);
@@ -207,6 +246,8 @@ static PyObject *tape_get_probabilistic(Tape *t, void *Py_UNUSED(c))
 static PyMethodDef tape_methods[] = {
     {"arrays", (PyCFunction)tape_arrays, METH_NOARGS,
      "(cnt, dst, act, prob): the records as bytes (prob None without triples)."},
+    {"hash_states", (PyCFunction)tape_hash_states, METH_O,
+     "Note the hashes of states stored before the search."},
     {NULL, NULL, 0, NULL},
 };
 
@@ -543,6 +584,9 @@ static PyObject *expand(PyObject *Py_UNUSED(module), PyObject *args)
             }
             Py_ssize_t j;
             if (found == next_idx) {
+                Py_hash_t hk = PyObject_Hash(k);
+                if ((hk == -1 && PyErr_Occurred()) || tape_hash(tape, hk) < 0)
+                    goto undo_outcome;
                 if (PyList_Append(labels, k) < 0)
                     goto undo_outcome;
                 if (keyed && PyList_Append(reps, v) < 0)
@@ -633,7 +677,10 @@ static PyObject *expand(PyObject *Py_UNUSED(module), PyObject *args)
         Py_CLEAR(k);
         Py_CLEAR(it);
         tape->m = m0;
+        if (tape->nh > n)
+            tape->nh = n; /* a state stored by a failing outcome */
         if (result != NULL && PyLong_AsLong(PyTuple_GET_ITEM(result, 0)) == CUT) {
+            tape->nh = n0;
             for (Py_ssize_t x = n0; x < n; x++)
                 if (PyDict_DelItem(index, PyList_GET_ITEM(labels, x)) < 0) {
                     Py_CLEAR(result);
@@ -663,25 +710,27 @@ finish:
 
 static PyObject *verify(PyObject *Py_UNUSED(module), PyObject *args)
 {
-    PyObject *index, *labels;
-    if (!PyArg_ParseTuple(args, "O!O!:verify", &PyDict_Type, &index, &PyList_Type, &labels))
+    Tape *tape;
+    PyObject *labels;
+    if (!PyArg_ParseTuple(args, "O!O!:verify", &TapeType, &tape, &PyList_Type, &labels))
         return NULL;
     Py_ssize_t n = PyList_GET_SIZE(labels);
+    if (n != tape->nh) {
+        PyErr_SetString(PyExc_ValueError, "verify: one hash per label");
+        return NULL;
+    }
     for (Py_ssize_t i = 0; i < n; i++) {
         PyObject *label = PyList_GET_ITEM(labels, i);
         Py_INCREF(label);
-        PyObject *found = PyDict_GetItemWithError(index, label);
+        Py_hash_t h = PyObject_Hash(label);
         Py_DECREF(label);
-        if (found == NULL) {
-            if (PyErr_Occurred()) {
-                if (!catchable())
-                    return NULL;
-                PyErr_Clear();
-            }
+        if (h == -1 && PyErr_Occurred()) {
+            if (!catchable())
+                return NULL;
+            PyErr_Clear();
             return PyLong_FromSsize_t(i);
         }
-        Py_ssize_t j = PyLong_AsSsize_t(found);
-        if (j != i)
+        if (h != tape->hashes[i])
             return PyLong_FromSsize_t(i);
         if ((i & 0xFFFF) == 0 && PyErr_CheckSignals() < 0)
             return NULL;

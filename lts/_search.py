@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 import sys
 from array import array
-from collections.abc import Callable, Hashable, Sequence
+from collections.abc import Callable, Hashable, Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -50,8 +50,13 @@ __all__ = [
     "changed_state",
     "compiled_core",
     "discovery_trace",
+    "error_for",
     "expand",
+    "first_bad_pair",
+    "first_changed",
+    "initial",
     "outcome_error",
+    "probability",
     "python_core",
     "real",
     "sort_segments",
@@ -103,6 +108,11 @@ class Tape:
         self.act = array("i")
         self.prob: array[float] | None = None
         self.cnt = array("i")
+        self.hashes = array("q")
+
+    def hash_states(self, labels: Iterable[Hashable]) -> None:
+        """Note the hashes of states stored before the search (the initial ones)."""
+        self.hashes.extend(hash(x) for x in labels)
 
     @property
     def m(self) -> int:
@@ -132,7 +142,8 @@ class Tape:
             del self.prob[m:]
 
 
-def _probability(p: Any, convert: Callable[[Any], float | None]) -> float | None:
+def probability(p: Any, convert: Callable[[Any], float | None]) -> float | None:
+    """``p`` as a float in ``[0, 1]``, or ``None`` if it is not a probability (the core's check)."""
     t = type(p)
     if t is float:
         v = p
@@ -151,9 +162,13 @@ def _probability(p: Any, convert: Callable[[Any], float | None]) -> float | None
     return v if 0.0 <= v <= 1.0 else None
 
 
-def _first_bad_pair(log: list[tuple[int, bool, float]]) -> tuple[int, int, float] | None:
-    """``(code, action, total)`` of the first bad pair (by each action's first outcome)."""
-    groups: dict[int, list[Any]] = {}
+def first_bad_pair(log: list[tuple[Any, bool, float]]) -> tuple[int, Any, float] | None:
+    """``(code, action, total)`` of the first bad pair (by each action's first outcome).
+
+    ``log`` holds ``(action, is a triple, probability)`` for each outcome of
+    a state, in order; the actions may be numbers or labels.
+    """
+    groups: dict[Any, list[Any]] = {}
     for act, triple, p in log:
         g = groups.get(act)
         if g is None:
@@ -200,7 +215,9 @@ def expand(
             if not done:
                 tape.truncate(m0)
         if status is not None:
+            del tape.hashes[len(labels) :]  # a state stored by a failing outcome
             if status[0] == CUT:
+                del tape.hashes[n0:]
                 for x in labels[n0:]:
                     del index[x]
                 del labels[n0:]
@@ -262,7 +279,7 @@ def _expand_one(
         triple = len(seq) == 3
         if triple:
             p = seq[2]
-            got = _probability(p, convert)
+            got = probability(p, convert)
             if got is None:
                 return BAD_PROBABILITY, i, a, v, p
             pv = got
@@ -287,6 +304,10 @@ def _expand_one(
         except Exception as err:
             return UNHASHABLE_STATE, i, v, k, err, a
         if j == n:
+            try:
+                tape.hashes.append(hash(k))
+            except Exception as err:
+                return UNHASHABLE_STATE, i, v, k, err, a
             labels.append(k)
             if reps is not None:
                 reps.append(v)
@@ -312,7 +333,7 @@ def _expand_one(
     if h1 != h0:
         return MUTATED, i, h0, h1
     if log is not None:
-        bad = _first_bad_pair(log)
+        bad = first_bad_pair(log)
         if bad is not None:
             code, act, total = bad
             a = act_labels[act]
@@ -321,14 +342,20 @@ def _expand_one(
     return None
 
 
-def verify(index: dict[Hashable, int], labels: list[Hashable]) -> int:
-    """The first ``i`` whose label no longer finds ``i`` in ``index``, or -1 (the twin)."""
-    for i, label in enumerate(labels):
+def verify(tape: Tape, labels: list[Hashable]) -> int:
+    """The first ``i`` whose label's hash is not the one noted when stored, or -1 (the twin)."""
+    if len(labels) != len(tape.hashes):
+        raise ValueError("verify: one hash per label")
+    return first_changed(labels, tape.hashes)
+
+
+def first_changed(labels: Sequence[Hashable], hashes: Sequence[int]) -> int:
+    """The first ``i`` with ``hash(labels[i]) != hashes[i]`` (or no hash at all), or -1."""
+    for i, (label, h) in enumerate(zip(labels, hashes, strict=True)):
         try:
-            j = index.get(label)
+            if hash(label) != h:
+                return i
         except Exception:
-            return i
-        if j != i:
             return i
     return -1
 
@@ -371,7 +398,7 @@ class Core:
     name: str
     Tape: Callable[[], Any]
     expand: Callable[..., tuple[Any, ...]]
-    verify: Callable[[dict[Hashable, int], list[Hashable]], int]
+    verify: Callable[[Any, list[Hashable]], int]
     sort_segments: Callable[[Any, Any, Any, Any], int]
 
 
@@ -646,10 +673,16 @@ def outcome_error(
     status: tuple[Any, ...], rec: Recording, reps: list[Any] | None
 ) -> ExplorationError:
     """The error a status of the search's core stands for (state ``status[1]``, with its trace)."""
-    code, i = status[0], status[1]
-    u = rec.labels[i]
-    shown = u if reps is None else reps[i]
-    trace = trace_of(rec, i)
+    i = status[1]
+    shown = rec.labels[i] if reps is None else reps[i]
+    return error_for(status, rec.labels[i], shown, trace_of(rec, i), keyed=reps is not None)
+
+
+def error_for(
+    status: tuple[Any, ...], u: Hashable, shown: Any, trace: Path, *, keyed: bool
+) -> ExplorationError:
+    """The error of a status about the state labelled ``u`` (``shown``: what successors got)."""
+    code = status[0]
     place = where(trace)
     if code == RAISED:
         err = status[3]
@@ -681,7 +714,7 @@ def outcome_error(
         )
     if code == UNHASHABLE_STATE:
         v, k, err, a = status[2:6]
-        if reps is None:
+        if not keyed:
             message = f"successors({shown!r}) gave the unhashable state {v!r} (by {a!r})"
         else:
             message = f"key({v!r}) gave the unhashable {k!r} (a successor of {u!r} by {a!r})"
@@ -741,3 +774,44 @@ def outcome_error(
 def _chained(error: ExplorationError, cause: BaseException) -> ExplorationError:
     error.__cause__ = cause
     return error
+
+
+def initial(
+    starts: list[Any], key: Callable[[Any], Hashable] | None
+) -> tuple[dict[Hashable, int], list[Hashable], list[Any] | None]:
+    """The index, labels and (with ``key``) representatives of the initial states, repeats dropped.
+
+    Raises
+    ------
+    ExplorationError
+        If ``key`` fails on an initial state or gives an unhashable value.
+    """
+    index: dict[Hashable, int] = {}
+    labels: list[Hashable] = []
+    reps: list[Any] | None = None if key is None else []
+    for x in starts:
+        if key is None:
+            k = x
+        else:
+            try:
+                k = key(x)
+            except Exception as err:
+                raise ExplorationError(
+                    f"key({x!r}) failed with {type(err).__name__}: {err}; it is an initial state",
+                    state=x,
+                    trace=Path(),
+                ) from err
+            try:
+                hash(k)
+            except TypeError as err:
+                raise ExplorationError(
+                    f"initial state {x!r} has the unhashable key {k!r}; "
+                    "states (or their key=) must be hashable",
+                    state=x,
+                    trace=Path(),
+                ) from err
+        if index.setdefault(k, len(labels)) == len(labels):
+            labels.append(k)
+            if reps is not None:
+                reps.append(x)
+    return index, labels, reps

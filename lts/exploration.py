@@ -25,8 +25,7 @@ import numpy.typing as npt
 from lts import _search
 from lts._validate import require_hashable
 from lts.compiled import CompiledLTS
-from lts.errors import ExplorationError, ExplorationInterrupted, LtsError, LtsTypeError
-from lts.labels import Path
+from lts.errors import ExplorationInterrupted, LtsError, LtsTypeError
 
 __all__ = ["explore", "explore_arrays"]
 
@@ -307,41 +306,6 @@ def explore(
             bar.close()
 
 
-def _initial(
-    starts: list[Any], key: Callable[[Any], Hashable] | None
-) -> tuple[dict[Hashable, int], list[Hashable], list[Any] | None]:
-    """The index, labels and (with ``key``) representatives of the initial states."""
-    index: dict[Hashable, int] = {}
-    labels: list[Hashable] = []
-    reps: list[Any] | None = None if key is None else []
-    for x in starts:
-        if key is None:
-            k = x
-        else:
-            try:
-                k = key(x)
-            except Exception as err:
-                raise ExplorationError(
-                    f"key({x!r}) failed with {type(err).__name__}: {err}; it is an initial state",
-                    state=x,
-                    trace=Path(),
-                ) from err
-            try:
-                hash(k)
-            except TypeError as err:
-                raise ExplorationError(
-                    f"initial state {x!r} has the unhashable key {k!r}; "
-                    "states (or their key=) must be hashable",
-                    state=x,
-                    trace=Path(),
-                ) from err
-        if index.setdefault(k, len(labels)) == len(labels):
-            labels.append(k)
-            if reps is not None:
-                reps.append(x)
-    return index, labels, reps
-
-
 def _serial(
     starts: list[Any],
     successors: Callable[[Any], Any],
@@ -353,11 +317,12 @@ def _serial(
 ) -> _search.Recording:
     """The search in this process: level by level, a chunk of states per call of the core."""
     core = core or _search.compiled_core or _search.python_core
-    index, labels, reps = _initial(starts, key)
+    index, labels, reps = _search.initial(starts, key)
     n_initial = len(labels)
     if max_states is not None and n_initial > max_states:
         raise LtsError(f"max_states={max_states} is fewer than the {n_initial} initial states")
     tape = core.Tape()
+    tape.hash_states(labels)
     act_index: dict[Hashable, int] = {}
     actions: list[Hashable] = []
     limit = -1 if max_states is None else max_states
@@ -395,7 +360,7 @@ def _serial(
                 depth += 1
                 continue
             break
-        bad = core.verify(index, labels)
+        bad = core.verify(tape, labels)
     except KeyboardInterrupt as err:
         raise ExplorationInterrupted(
             f"exploration interrupted after {len(labels)} states ({tape.expanded} expanded) and "
