@@ -27,7 +27,13 @@ import numpy as np
 import numpy.typing as npt
 
 from lts.compiled import CompiledLTS
-from lts.errors import ExplorationError, OutcomeError, OutcomeTypeError
+from lts.errors import (
+    ExplorationError,
+    ExplorationInterrupted,
+    LtsError,
+    OutcomeError,
+    OutcomeTypeError,
+)
 from lts.labels import Path
 
 __all__ = [
@@ -59,6 +65,7 @@ __all__ = [
     "probability",
     "python_core",
     "real",
+    "search",
     "sort_segments",
     "to_compiled",
     "to_graph",
@@ -815,3 +822,78 @@ def initial(
             if reps is not None:
                 reps.append(x)
     return index, labels, reps
+
+
+# --------------------------------------------------------------------------- the search
+
+
+def search(
+    starts: list[Any],
+    successors: Callable[[Any], Any],
+    key: Callable[[Any], Hashable] | None,
+    *,
+    max_states: int | None,
+    max_depth: int | None,
+    progress: Progress,
+    core: Core | None = None,
+    chunk: int = 1024,
+) -> Recording:
+    """The search in this process: level by level, ``chunk`` states per call of the core."""
+    core = core or compiled_core or python_core
+    bar = progress
+    index, labels, reps = initial(starts, key)
+    n_initial = len(labels)
+    if max_states is not None and n_initial > max_states:
+        raise LtsError(f"max_states={max_states} is fewer than the {n_initial} initial states")
+    tape = core.Tape()
+    tape.hash_states(labels)
+    act_index: dict[Hashable, int] = {}
+    actions: list[Hashable] = []
+    limit = -1 if max_states is None else max_states
+    lo, depth = 0, 0
+    try:
+        while lo < len(labels):
+            if max_depth is not None and depth >= max_depth:
+                break
+            end = len(labels)  # this level is lo..end-1
+            while lo < end:
+                hi = min(lo + chunk, end)
+                status = core.expand(
+                    tape,
+                    successors,
+                    key,
+                    index,
+                    labels,
+                    reps,
+                    act_index,
+                    actions,
+                    lo,
+                    hi,
+                    limit,
+                    real,
+                )
+                if status[0] == DONE:
+                    lo = hi
+                    bar.update(states=len(labels), expanded=lo, transitions=tape.m, level=depth)
+                    continue
+                if status[0] == CUT:
+                    break
+                rec = Recording.from_tape(tape, labels, actions, n_initial)
+                raise outcome_error(status, rec, reps)
+            else:
+                depth += 1
+                continue
+            break
+        bad = core.verify(tape, labels)
+    except KeyboardInterrupt as err:
+        raise ExplorationInterrupted(
+            f"exploration interrupted after {len(labels)} states ({tape.expanded} expanded) and "
+            f"{tape.m} transitions, at level {depth}",
+            states=len(labels),
+            transitions=tape.m,
+            level=depth,
+        ) from err
+    rec = Recording.from_tape(tape, labels, actions, n_initial)
+    if bad >= 0:
+        raise changed_state(rec, bad)
+    return rec

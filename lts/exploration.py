@@ -25,7 +25,7 @@ import numpy.typing as npt
 from lts import _search
 from lts._validate import require_hashable
 from lts.compiled import CompiledLTS
-from lts.errors import ExplorationInterrupted, LtsError, LtsTypeError
+from lts.errors import LtsError, LtsTypeError
 
 __all__ = ["explore", "explore_arrays"]
 
@@ -286,7 +286,15 @@ def explore(
     with _Paused():
         try:
             if scheduler is None and (workers is None or workers == 1):
-                rec = _serial(starts, successors, key, max_states, max_depth, bar)
+                rec = _search.search(
+                    starts,
+                    successors,
+                    key,
+                    max_states=max_states,
+                    max_depth=max_depth,
+                    progress=bar,
+                    chunk=_PROGRESS_EVERY,
+                )
             else:
                 from lts import _parallel
 
@@ -304,75 +312,6 @@ def explore(
             return _search.to_compiled(rec, core) if compiled else _search.to_graph(rec)
         finally:
             bar.close()
-
-
-def _serial(
-    starts: list[Any],
-    successors: Callable[[Any], Any],
-    key: Callable[[Any], Hashable] | None,
-    max_states: int | None,
-    max_depth: int | None,
-    bar: _search.Progress,
-    core: _search.Core | None = None,
-) -> _search.Recording:
-    """The search in this process: level by level, a chunk of states per call of the core."""
-    core = core or _search.compiled_core or _search.python_core
-    index, labels, reps = _search.initial(starts, key)
-    n_initial = len(labels)
-    if max_states is not None and n_initial > max_states:
-        raise LtsError(f"max_states={max_states} is fewer than the {n_initial} initial states")
-    tape = core.Tape()
-    tape.hash_states(labels)
-    act_index: dict[Hashable, int] = {}
-    actions: list[Hashable] = []
-    limit = -1 if max_states is None else max_states
-    lo, depth = 0, 0
-    try:
-        while lo < len(labels):
-            if max_depth is not None and depth >= max_depth:
-                break
-            end = len(labels)  # this level is lo..end-1
-            while lo < end:
-                hi = min(lo + _PROGRESS_EVERY, end)
-                status = core.expand(
-                    tape,
-                    successors,
-                    key,
-                    index,
-                    labels,
-                    reps,
-                    act_index,
-                    actions,
-                    lo,
-                    hi,
-                    limit,
-                    _search.real,
-                )
-                if status[0] == _search.DONE:
-                    lo = hi
-                    bar.update(states=len(labels), expanded=lo, transitions=tape.m, level=depth)
-                    continue
-                if status[0] == _search.CUT:
-                    break
-                rec = _search.Recording.from_tape(tape, labels, actions, n_initial)
-                raise _search.outcome_error(status, rec, reps)
-            else:
-                depth += 1
-                continue
-            break
-        bad = core.verify(tape, labels)
-    except KeyboardInterrupt as err:
-        raise ExplorationInterrupted(
-            f"exploration interrupted after {len(labels)} states ({tape.expanded} expanded) and "
-            f"{tape.m} transitions, at level {depth}",
-            states=len(labels),
-            transitions=tape.m,
-            level=depth,
-        ) from err
-    rec = _search.Recording.from_tape(tape, labels, actions, n_initial)
-    if bad >= 0:
-        raise _search.changed_state(rec, bad)
-    return rec
 
 
 # --------------------------------------------------------------------------- arrays
