@@ -92,10 +92,10 @@ class SlotTable(Table):
     """Open addressing in ``lts._explore``: ``uint32`` slots, at most half full."""
 
     def __init__(self) -> None:
-        self.slots = np.zeros(2, dtype=np.uint32)
+        self.slots = np.zeros(0, dtype=np.uint32)  # made, with the codes held, on first use
 
     def reserve(self, codes: Codes, n: int, need: int) -> None:
-        if 2 * need <= len(self.slots):
+        if len(self.slots) and 2 * need <= len(self.slots):
             return
         cap = max(2 * len(self.slots), 1 << max(int(2 * need - 1).bit_length(), 1))
         self.slots = np.zeros(0, dtype=np.uint32)  # the old one goes before the new one comes
