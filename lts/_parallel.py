@@ -53,6 +53,8 @@ __all__ = [
 LOCAL_CLUSTER = "local-cluster"
 #: How often a worker's watchdog looks for its parent, in seconds.
 WATCHDOG_PERIOD_S = 0.5
+#: How long to try reaching a Dask scheduler by its address.
+CONNECT_TIMEOUT = "10s"
 #: How to install Dask's distributed scheduler, from a clone of the project.
 INSTALL_HINT = "python -m pip install -e '.[cluster]'"
 
@@ -207,39 +209,43 @@ class Processes(Transport):
             raise
 
     def _receive(self) -> list[Any]:
+        """One answer from every worker; a worker that dies or fails is an error."""
         from multiprocessing.connection import wait
 
         results: list[Any] = [None] * self.parts
-        waiting = {conn: p for p, conn in enumerate(self.conns)}
-        sentinels = {proc.sentinel: p for p, proc in enumerate(self.processes)}
+        waiting = dict(enumerate(self.conns))
         while waiting:
-            for ready in wait([*waiting, *sentinels]):
-                if ready in sentinels and ready not in waiting:
-                    p = sentinels[ready]
-                    if self.conns[p] in waiting and not self.conns[p].poll():
-                        self.processes[p].join(timeout=1)
-                        raise ExplorationError(
-                            f"worker process {p} died (exit code "
-                            f"{self.processes[p].exitcode}: killed, or out of memory)",
-                            state=None,
-                            trace=Path(),
-                        )
-                    continue
-                p = waiting.pop(ready)
+            by_sentinel = {self.processes[p].sentinel: p for p in waiting}
+            by_conn = {id(conn): p for p, conn in waiting.items()}
+            for ready in wait([*waiting.values(), *by_sentinel]):
+                p = by_conn[id(ready)] if id(ready) in by_conn else by_sentinel[ready]
+                conn = waiting.get(p)
+                if conn is None:
+                    continue  # answered already in this round
+                if not conn.poll():
+                    self.processes[p].join(timeout=1)
+                    raise ExplorationError(
+                        f"worker process {p} died (exit code {self.processes[p].exitcode}: "
+                        "killed, or out of memory)",
+                        state=None,
+                        trace=Path(),
+                    )
                 try:
-                    status, value = ready.recv()
+                    status, value = conn.recv()
                 except (EOFError, OSError) as err:
                     raise ExplorationError(
                         f"worker process {p} died (exit code {self.processes[p].exitcode})",
                         state=None,
                         trace=Path(),
                     ) from err
+                del waiting[p]
                 if status == "error":
+                    cause = value if isinstance(value, BaseException) else None
                     raise ExplorationError(
                         f"worker process {p} failed: {type(value).__name__}: {value}",
                         state=None,
                         trace=Path(),
-                    ) from value
+                    ) from cause
                 results[p] = value
         return results
 
@@ -326,7 +332,7 @@ class DaskWorkers(Transport):
                         threads_per_worker=1,
                         processes=True,
                         host="127.0.0.1",
-                        dashboard_address=None,
+                        dashboard_address=":0",  # a free port (None still opens :8787)
                         silence_logs=logging.ERROR,
                     )
                 )
@@ -334,7 +340,7 @@ class DaskWorkers(Transport):
             elif isinstance(scheduler, str):
                 try:
                     self.client = self.stack.enter_context(
-                        distributed.Client(scheduler, timeout="10s")
+                        distributed.Client(scheduler, timeout=CONNECT_TIMEOUT)
                     )
                 except (OSError, TimeoutError, ValueError, TypeError) as err:
                     raise LtsError(
@@ -555,7 +561,7 @@ def _trace(T: Transport, g: int, parent: list[int], owner: list[int], n0: int) -
     for c in chain:
         asked[owner[c]].append(c)
     answers = T.call("discovered_by", [(a,) for a in asked])
-    action = {}
+    action: dict[int, Hashable] = {}
     for a, got in zip(asked, answers, strict=True):
         action.update(zip(a, got, strict=True))
     return Path([action[c] for c in reversed(chain)])

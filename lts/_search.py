@@ -440,6 +440,11 @@ class Recording:
     act: IntArray
     prob: npt.NDArray[np.float64] | None
 
+    def __post_init__(self) -> None:
+        # No probability at all (only pairs kept; triples only of cut states): no prob.
+        if self.prob is not None and not bool((self.prob == self.prob).any()):
+            self.prob = None
+
     @property
     def expanded(self) -> int:
         """The number of expanded states."""

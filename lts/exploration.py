@@ -170,7 +170,7 @@ def explore(
         ``C.states``) are in discovery order; a compiled world numbers its
         actions as :func:`~lts.compile` would number the graph's, and its
         ``prob`` is aligned with its transitions (``nan`` for a pair
-        without probabilities), or ``None`` if no triple came.
+        without probabilities), or ``None`` if no transition has one.
 
     Raises
     ------
