@@ -74,6 +74,10 @@ class _ReadsInts:
         return 7
 
 
+def _codes_moves(codes: Any) -> Any:
+    return np.arange(len(codes)), np.zeros(len(codes), int), (codes + 1) % 4
+
+
 def _read(**options: Any) -> Any:
     return lts.read_aut(io.StringIO(AUT), **options)
 
@@ -333,6 +337,28 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
         ("negative max_states", lambda: lts.explore(0, lambda x: [], max_states=-1), VALUE),
         ("string max_depth", lambda: lts.explore(0, lambda x: [], max_depth="x"), TYPE),
         ("unhashable initial state", lambda: lts.explore([[]], lambda x: []), TYPE),
+        ("compiled a string", lambda: lts.explore(0, lambda x: [], compiled="yes"), TYPE),
+        ("no workers", lambda: lts.explore(0, lambda x: [], workers=0), VALUE),
+        ("workers a float", lambda: lts.explore(0, lambda x: [], workers=2.0), TYPE),
+        ("scheduler an int", lambda: lts.explore(0, lambda x: [], scheduler=8786), TYPE),
+        ("progress a string", lambda: lts.explore(0, lambda x: [], progress="on"), TYPE),
+    ],
+    "lts.exploration.explore_arrays": [
+        ("successors not callable", lambda: lts.explore_arrays([0], None), TYPE),
+        ("float codes", lambda: lts.explore_arrays([0.5], _codes_moves), TYPE),
+        ("a bool code", lambda: lts.explore_arrays(True, _codes_moves), TYPE),
+        ("string codes", lambda: lts.explore_arrays(["0"], _codes_moves), TYPE),
+        ("codes beyond int64", lambda: lts.explore_arrays([2**64], _codes_moves), VALUE),
+        ("2-D codes", lambda: lts.explore_arrays([[0, 1]], _codes_moves), TYPE),
+        (
+            "negative max_states",
+            lambda: lts.explore_arrays([0], _codes_moves, max_states=-1),
+            VALUE,
+        ),
+        ("string max_depth", lambda: lts.explore_arrays([0], _codes_moves, max_depth="2"), TYPE),
+        ("actions a string", lambda: lts.explore_arrays([0], _codes_moves, actions="ab"), TYPE),
+        ("unhashable action", lambda: lts.explore_arrays([0], _codes_moves, actions=[[1]]), TYPE),
+        ("progress an int", lambda: lts.explore_arrays([0], _codes_moves, progress=1), TYPE),
     ],
     "lts.paths.path_closure": [
         ("None world", lambda: lts.path_closure(None, 1), TYPE),
