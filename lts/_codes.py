@@ -89,15 +89,25 @@ class Table:
 
 
 class SlotTable(Table):
-    """Open addressing in ``lts._explore``: ``uint32`` slots, at most half full."""
+    """Open addressing in ``lts._explore``: ``uint32`` slots, at most three quarters full.
+
+    Each slot carries hash bits beside the index (a tag), so probing passes
+    other codes' slots without reading their codes; the table can then be
+    fuller, and a larger part of it stays in cache.
+    """
+
+    #: The most slots in use, as a fraction (4 * used <= 3 * slots).
+    LOAD = (3, 4)
 
     def __init__(self) -> None:
         self.slots = np.zeros(0, dtype=np.uint32)  # made, with the codes held, on first use
 
     def reserve(self, codes: Codes, n: int, need: int) -> None:
-        if len(self.slots) and 2 * need <= len(self.slots):
+        used, of = self.LOAD
+        if len(self.slots) and of * need <= used * len(self.slots):
             return
-        cap = max(2 * len(self.slots), 1 << max(int(2 * need - 1).bit_length(), 1))
+        least = -(-of * need // used)  # slots for `need` codes at the load bound
+        cap = max(2 * len(self.slots), 1 << max(int(least - 1).bit_length(), 1))
         self.slots = np.zeros(0, dtype=np.uint32)  # the old one goes before the new one comes
         self.slots = np.zeros(cap, dtype=np.uint32)
         _explore.rehash(self.slots, codes, n)

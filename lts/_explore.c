@@ -1112,7 +1112,7 @@ static int log2_exact(Py_ssize_t cap)
 }
 
 /* A table of 2**bits uint32 slots: 0 is empty, else the low `bits` bits hold
- * index + 1 (at most half the slots are used, so it fits) and the high
+ * index + 1 (at most three quarters of the slots are used, so it fits) and the high
  * 32 - bits bits a tag, hash bits the home slot does not use, so that most
  * slots of other codes are passed without reading their code. */
 typedef struct {
@@ -1168,8 +1168,8 @@ static PyObject *rehash(PyObject *Py_UNUSED(module), PyObject *args)
     const int64_t *codes = bc.buf;
     Py_ssize_t cap = bt.len / 4;
     int bits = log2_exact(cap);
-    if (bits < 1 || bits > 32 || n < 0 || n > bc.len / 8 || 2 * n > cap) {
-        PyErr_SetString(PyExc_ValueError, "rehash: the table must be a power of two, twice n");
+    if (bits < 1 || bits > 32 || n < 0 || n > bc.len / 8 || 4 * n > 3 * cap) {
+        PyErr_SetString(PyExc_ValueError, "rehash: a power of two, at most 3/4 full");
         goto done;
     }
     layout L;
@@ -1216,6 +1216,7 @@ static PyObject *intern_codes(PyObject *Py_UNUSED(module), PyObject *args)
     pair32 *seg = NULL;
     int64_t *cs = NULL;
     uint64_t *hs = NULL;
+    int32_t *as = NULL;
     for (; got < 9; got++)
         if (get_buffer(objs[got], &B[got], names[got], sizes[got], writable[got]) < 0)
             goto done;
@@ -1228,7 +1229,8 @@ static PyObject *intern_codes(PyObject *Py_UNUSED(module), PyObject *args)
     Py_ssize_t need = limit >= 0 && n + k > limit ? (limit > n ? limit : n) : n + k;
     if (bits < 1 || bits > 32 || B[3].len / 8 != k || B[4].len / 8 != k ||
         need > B[1].len / 8 || m + k > B[5].len / 4 || m + k > B[6].len / 4 ||
-        m + k > B[7].len / 4 || 2 * need > cap || b < 0 || s0 < 0 || s0 + b + 1 > B[8].len / 8) {
+        m + k > B[7].len / 4 || 4 * need > 3 * cap || b < 0 || s0 < 0 ||
+        s0 + b + 1 > B[8].len / 8) {
         PyErr_SetString(PyExc_ValueError, "intern_codes: arrays too small for the batch");
         goto done;
     }
@@ -1253,7 +1255,8 @@ static PyObject *intern_codes(PyObject *Py_UNUSED(module), PyObject *args)
     offsets = PyMem_Calloc((size_t)b + 1, sizeof(Py_ssize_t));
     cs = PyMem_Malloc((size_t)(k ? k : 1) * sizeof(int64_t));
     hs = PyMem_Malloc((size_t)(k ? k : 1) * sizeof(uint64_t));
-    if (offsets == NULL || cs == NULL || hs == NULL) {
+    as = PyMem_Malloc((size_t)(k ? k : 1) * sizeof(int32_t));
+    if (offsets == NULL || cs == NULL || hs == NULL || as == NULL) {
         PyErr_NoMemory();
         goto done;
     }
@@ -1274,8 +1277,11 @@ static PyObject *intern_codes(PyObject *Py_UNUSED(module), PyObject *args)
             order[fill[index[p]]++] = (int32_t)p;
         PyMem_Free(fill);
     }
+    /* In source order, with their hashes: the loop below then reads sequentially. */
     for (Py_ssize_t t = 0; t < k; t++) {
-        cs[t] = nxt[sorted ? t : order[t]];
+        Py_ssize_t p = sorted ? t : order[t];
+        cs[t] = nxt[p];
+        as[t] = (int32_t)action[p];
         hs[t] = mix64((uint64_t)cs[t]);
     }
     Py_ssize_t segcap = 0;
@@ -1336,7 +1342,7 @@ static PyObject *intern_codes(PyObject *Py_UNUSED(module), PyObject *args)
                 L.slot[p] = slot_value(&L, n, tag);
                 n++;
             }
-            seg[t - lo].act = (int32_t)action[sorted ? t : order[t]];
+            seg[t - lo].act = as[t];
             seg[t - lo].dst = (int32_t)j;
         }
         /* Sort the source's transitions by (action, target), without repeats. */
@@ -1372,6 +1378,7 @@ done:
     PyMem_Free(seg);
     PyMem_Free(cs);
     PyMem_Free(hs);
+    PyMem_Free(as);
     return result;
 }
 

@@ -392,13 +392,15 @@ def explore_arrays(
     queue (a batch may span levels when they are small), so the search is
     the serial one exactly and no Python object is made per state. New
     codes are found by an open-addressing table of ``uint32`` slots (state
-    index + 1) at most half full, keyed by the codes array itself
+    index + 1, and hash bits that spare most reads of other codes) at most
+    three quarters full, keyed by the codes array itself
     (``lts._explore``; its pure-numpy twin keeps sorted runs instead).
-    Memory per state: 8 bytes of code, 8 of CSR offsets, 8–16 of table
-    during the search, and 12 per transition (source, action and target as
-    ``int32``); arrays grow in place (``realloc``), so no copy doubles
-    them. ``O(n + m)`` for ``n`` states and ``m`` transitions, plus the
-    calls of ``successors``.
+    Memory per state: 8 bytes of code, 8 of CSR offsets, 5.3–10.7 of table
+    during the search (and the old table beside the new one while it
+    doubles), and 12 per transition (source, action and target as
+    ``int32``); the arrays grow in place (``mremap``), so no copy doubles
+    them, and a bound sizes the table once. ``O(n + m)`` for ``n`` states
+    and ``m`` transitions, plus the calls of ``successors``.
 
     Examples
     --------
