@@ -1,35 +1,67 @@
-"""Benchmark: ``lts.explore`` against a hand-written BFS loop calling the same function.
+"""Benchmark: the modes of exploration beside a hand-written BFS, each in a process of its own.
 
-The system is implicit: states ``0..n-1`` with five actions each (``x+1``,
-``2x``, ``x+7``, ``3x``, ``x-1`` modulo ``n``), so ``n = 200 000`` gives
-10⁶ transitions, all reachable from ``0``. The baseline is what a user would
-write without the library: a ``dict`` of seen states, a ``deque``, and a
-list of ``(s, a, t)`` triples. ``lts.explore`` does the same search and
-returns a ready networkx world (nodes, successor and predecessor maps). A
-second baseline adds what a user needs to get that world by hand:
-``MultiDiGraph.add_edges_from`` on the triples. All call the same successor
-function once per state. One run each, in the same process; the ratios are
-printed (aim: ≤ 1.5× the plain loop). A second system, the 3×3 sliding
-puzzle (181 440 states), has a successor function of realistic cost.
+Modes, on the same system:
 
-Run: ``python benchmarks/bench_explore.py`` (``--quick`` for 10⁵ transitions).
+* ``hand`` — what a user writes without the library: a ``dict`` of seen
+  states, a ``deque`` and a list of ``(s, a, t)`` triples;
+* ``graph`` — ``lts.explore`` (a networkx world) and ``compiled`` —
+  ``lts.explore(..., compiled=True)`` (a ``CompiledLTS``, no networkx);
+* ``arrays`` — ``lts.explore_arrays`` with the successor function written
+  on int64 arrays;
+* ``workers`` — ``lts.explore(..., workers=2, compiled=True)`` on local
+  processes, and ``cluster`` the same on a Dask ``LocalCluster``.
+
+Systems:
+
+* ``moves5`` — states ``0..n-1`` with five arithmetic moves each (``x+1``,
+  ``2x``, ``x+7``, ``3x``, ``x-1`` modulo ``n``): ``n = 200 000`` is 10⁶
+  transitions, ``2 000 000`` is 10⁷. A successor function about as cheap as
+  one can be, so the exploration's own cost shows. (``graph`` is run at 10⁶
+  only: a networkx world of 10⁷ edges needs about 5 GB.)
+* ``double`` — states ``0..2**24-1`` (16.7 M), two moves (``x+1``, ``2x``
+  modulo ``n``: 2 transitions per state), for ``arrays`` alone, with and
+  without ``max_states`` (which sizes the table once).
+* ``hanoi`` — the Tower of Hanoi with 15 discs (14.3 M states, about 3
+  transitions per state), a disc's peg in 2 bits of the code.
+* ``puzzle50`` — the 3×3 sliding puzzle (181 440 states) whose successor
+  function also does about 50 µs of computation (a calibrated loop), serial
+  against two workers.
+
+Every measurement runs in a fresh subprocess (``--child``), so peaks of
+memory do not mix: it prints wall and CPU time, states per second and bytes
+per state (peak RSS of the process, interpreter included, over the states;
+for ``workers``, of the coordinator, with the workers' peak beside it).
+Ratios are against ``hand`` on the same system (wall time), or against the
+serial ``compiled`` run for ``puzzle50``. Timings on a shared machine move
+with its load: the load average is printed at the start and the end.
+
+Run: ``python benchmarks/bench_explore.py`` (about ten minutes on two cores;
+``--quick`` for 10⁵ and 10⁶ transitions, 2**20 states and the 2×4 puzzle, in
+about two; ``--only SYSTEM`` for one system).
 """
 
 from __future__ import annotations
 
 import argparse
 import gc
+import json
+import os
+import resource
+import subprocess
+import sys
 import time
 from collections import deque
 from collections.abc import Callable
 from typing import Any
 
-import networkx as nx
+import numpy as np
 
 import lts
-from reversibility.examples import sliding_puzzle
 
-ACTIONS = 5
+ACTIONS5 = ["inc", "double", "jump", "triple", "dec"]
+
+
+# --------------------------------------------------------------------------- systems
 
 
 def make_successors(n: int) -> Callable[[int], list[tuple[str, int]]]:
@@ -47,9 +79,107 @@ def make_successors(n: int) -> Callable[[int], list[tuple[str, int]]]:
     return successors
 
 
-def hand_bfs(initial: int, successors: Callable[[int], Any]) -> tuple[dict[int, None], list[Any]]:
+class Moves5:
+    """The same five moves on an array of codes (action ids index :data:`ACTIONS5`)."""
+
+    def __init__(self, n: int) -> None:
+        self.n = n
+
+    def __call__(self, codes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        k, n = len(codes), self.n
+        index = np.tile(np.arange(k, dtype=np.int64), 5)
+        action = np.repeat(np.arange(5, dtype=np.int8), k)
+        nxt = np.concatenate(
+            [(codes + 1) % n, (2 * codes) % n, (codes + 7) % n, (3 * codes) % n, (codes - 1) % n]
+        )
+        return index, action, nxt
+
+
+class Double:
+    """States ``0..n-1``, ``x+1`` and ``2x`` modulo ``n``: two transitions per state."""
+
+    def __init__(self, n: int) -> None:
+        self.n = n
+
+    def __call__(self, codes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        k = len(codes)
+        index = np.empty(2 * k, dtype=np.int64)
+        index[:k] = np.arange(k)
+        index[k:] = index[:k]
+        nxt = np.empty(2 * k, dtype=np.int64)
+        np.add(codes, 1, out=nxt[:k])
+        np.multiply(codes, 2, out=nxt[k:])
+        nxt %= self.n
+        action = np.zeros(2 * k, dtype=np.int8)
+        action[k:] = 1
+        return index, action, nxt
+
+
+class Hanoi:
+    """The Tower of Hanoi on codes: disc ``d`` (0 the smallest) on peg ``(code >> 2d) & 3``.
+
+    A move takes the top disc of peg ``p`` to peg ``q`` when it is smaller
+    than ``q``'s top disc (or ``q`` is empty); action ``3p + q``.
+    """
+
+    def __init__(self, discs: int) -> None:
+        self.discs = discs
+
+    def __call__(self, codes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        k, none = len(codes), self.discs
+        top = np.full((3, k), none, dtype=np.int64)  # the smallest disc on each peg
+        for d in range(self.discs - 1, -1, -1):
+            peg = (codes >> (2 * d)) & 3
+            for p in range(3):
+                top[p][peg == p] = d
+        index, action, nxt = [], [], []
+        for p in range(3):
+            for q in range(3):
+                if p == q:
+                    continue
+                ok = np.flatnonzero(top[p] < top[q])
+                d = top[p][ok]
+                index.append(ok)
+                action.append(np.full(len(ok), 3 * p + q, dtype=np.int8))
+                nxt.append(codes[ok] ^ ((p ^ q) << (2 * d)))
+        return np.concatenate(index), np.concatenate(action), np.concatenate(nxt)
+
+
+def busy(iterations: int) -> int:
+    """Computation standing for an expensive step of a simulator."""
+    x = 0
+    for i in range(iterations):
+        x += i * i
+    return x
+
+
+class Slow:
+    """A successor function that also computes for a while (picklable: module level)."""
+
+    def __init__(self, successors: Callable[[Any], Any], iterations: int) -> None:
+        self.successors, self.iterations = successors, iterations
+
+    def __call__(self, state: Any) -> Any:
+        busy(self.iterations)
+        return self.successors(state)
+
+
+def calibrate(seconds: float = 50e-6) -> int:
+    """Iterations of :func:`busy` that take about ``seconds`` here (the fastest of a few)."""
+    n = 2000
+    best = min(_time(lambda: busy(n)) for _ in range(200))
+    return max(1, int(n * seconds / best))
+
+
+def _time(f: Callable[[], Any]) -> float:
+    t = time.perf_counter()
+    f()
+    return time.perf_counter() - t
+
+
+def hand_bfs(initial: Any, successors: Callable[[Any], Any]) -> tuple[dict[Any, None], list[Any]]:
     """The baseline: breadth-first search with a dict and a deque, keeping the transitions."""
-    seen: dict[int, None] = {initial: None}
+    seen: dict[Any, None] = {initial: None}
     queue = deque([initial])
     transitions = []
     while queue:
@@ -62,49 +192,158 @@ def hand_bfs(initial: int, successors: Callable[[int], Any]) -> tuple[dict[int, 
     return seen, transitions
 
 
-def timed(f: Callable[[], Any]) -> tuple[float, Any]:
+# --------------------------------------------------------------------------- one measurement
+
+
+def measure(mode: str, system: str, size: int, extra: dict[str, Any]) -> dict[str, Any]:
+    """One run of ``mode`` on ``system``, in this (fresh) process."""
+    if system == "moves5":
+        initial: Any = 0
+        successors: Any = make_successors(size)
+        vectorised: Any = Moves5(size)
+        actions: list[Any] | None = ACTIONS5
+    elif system == "double":
+        initial, vectorised, actions = 0, Double(size), ["inc", "double"]
+    elif system == "hanoi":
+        initial, vectorised, actions = 0, Hanoi(size), None
+    elif system == "puzzle50":
+        from reversibility.examples import sliding_puzzle
+
+        rows, cols = (3, 3) if size == 9 else (2, 4)
+        initial, plain = sliding_puzzle(rows, cols)
+        successors = Slow(plain, extra["iterations"])
+    else:
+        raise SystemExit(f"unknown system {system!r}")
     gc.collect()
-    t = time.perf_counter()
-    result = f()
-    return time.perf_counter() - t, result
+    t, c = time.perf_counter(), time.process_time()
+    if mode == "hand":
+        seen, ts = hand_bfs(initial, successors)
+        states, transitions = len(seen), len(set(ts))
+    elif mode == "graph":
+        G = lts.explore(initial, successors, progress=False)
+        states, transitions = G.number_of_nodes(), G.number_of_edges()
+    elif mode in ("compiled", "workers", "cluster"):
+        options: dict[str, Any] = {}
+        if mode == "workers":
+            options = {"workers": 2}
+        elif mode == "cluster":
+            options = {"workers": 2, "scheduler": "local-cluster"}
+        C = lts.explore(initial, successors, compiled=True, progress=False, **options)
+        states, transitions = C.n_states, C.n_transitions
+    elif mode == "arrays":
+        C = lts.explore_arrays(
+            initial,
+            vectorised,
+            actions=actions,
+            max_states=extra.get("max_states"),
+            progress=False,
+        )
+        states, transitions = C.n_states, C.n_transitions
+    else:
+        raise SystemExit(f"unknown mode {mode!r}")
+    wall, cpu = time.perf_counter() - t, time.process_time() - c
+    return {
+        "mode": mode,
+        "system": system,
+        "size": size,
+        "wall": wall,
+        "cpu": cpu,
+        "states": states,
+        "transitions": transitions,
+        "peak": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
+        "children_peak": resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024,
+        **{k: v for k, v in extra.items() if k == "max_states"},
+    }
 
 
-def hand_world(initial: Any, successors: Callable[[Any], Any]) -> nx.MultiDiGraph:
-    """The second baseline: the same loop, then the world built with ``add_edges_from``."""
-    _, transitions = hand_bfs(initial, successors)
-    G = nx.MultiDiGraph()
-    G.add_edges_from((s, t, a) for s, a, t in transitions)
-    return G
-
-
-def compare(name: str, initial: Any, successors: Callable[[Any], Any]) -> None:
-    """One run of each, in this order, and the ratios."""
-    t_hand, (seen, ts) = timed(lambda: hand_bfs(initial, successors))
-    t_explore, G = timed(lambda: lts.explore(initial, successors, progress=False))
-    assert G.number_of_nodes() == len(seen)
-    # A repeated (s, a, t) is one transition in a world; the hand loop keeps every one.
-    assert G.number_of_edges() == len(set(ts))
-    del ts, G
-    t_world, H = timed(lambda: hand_world(initial, successors))
-    print(f"{name}: {len(seen)} states, {H.number_of_edges()} transitions")
-    print(f"  hand-written BFS (dict + deque + list of triples): {t_hand:7.3f} s")
-    print(f"  the same, then nx.MultiDiGraph.add_edges_from:    {t_world:7.3f} s")
-    print(f"  lts.explore (a networkx world):                   {t_explore:7.3f} s")
-    print(
-        f"  ratio explore / hand-written BFS: {t_explore / t_hand:.2f}x; "
-        f"explore / BFS + add_edges_from: {t_explore / t_world:.2f}x"
+def run_child(mode: str, system: str, size: int, extra: dict[str, Any]) -> dict[str, Any]:
+    """``measure`` in a fresh interpreter (its peak memory is its own)."""
+    out = subprocess.run(
+        [sys.executable, __file__, "--child", mode, system, str(size), json.dumps(extra)],
+        capture_output=True,
+        text=True,
+        check=False,
     )
+    if out.returncode != 0:
+        raise SystemExit(f"{mode} on {system} failed:\n{out.stderr}")
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+# --------------------------------------------------------------------------- the table
+
+
+def load() -> str:
+    return ", ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
+def report(title: str, rows: list[dict[str, Any]], base: str) -> None:
+    ref = next((r for r in rows if r["mode"] == base), None)
+    print(f"\n{title}: {rows[0]['states']:,} states, {rows[0]['transitions']:,} transitions")
+    print(f"  {'mode':<24}{'wall s':>9}{'cpu s':>9}{'states/s':>13}{'B/state':>9}{'ratio':>8}")
+    for r in rows:
+        name = r["mode"] + (f" (max_states={r['max_states']:,})" if "max_states" in r else "")
+        ratio = f"{r['wall'] / ref['wall']:.2f}x" if ref is not None else ""
+        peak = r["peak"] / r["states"]
+        extra = (
+            f"  (workers' peak {r['children_peak'] / 2**20:.0f} MB)"
+            if r["mode"] in ("workers", "cluster")
+            else ""
+        )
+        print(
+            f"  {name:<24}{r['wall']:9.2f}{r['cpu']:9.2f}{r['states'] / r['wall']:13,.0f}"
+            f"{peak:9.1f}{ratio:>8}{extra}"
+        )
+        assert r["states"] == rows[0]["states"] and r["transitions"] == rows[0]["transitions"]
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="10^5 transitions instead of 10^6")
+    parser.add_argument("--quick", action="store_true", help="smaller sizes, in about two minutes")
+    parser.add_argument(
+        "--only", choices=["moves5", "double", "hanoi", "puzzle50"], help="one system only"
+    )
+    parser.add_argument("--child", nargs=4, help=argparse.SUPPRESS)
     args = parser.parse_args()
-    n = 20_000 if args.quick else 200_000
-    compare("implicit system (5 arithmetic moves)", 0, make_successors(n))
-    rows, cols = (2, 4) if args.quick else (3, 3)
-    start, successors = sliding_puzzle(rows, cols)
-    compare(f"sliding puzzle {rows}x{cols}", start, successors)
+    if args.child:
+        mode, system, size, extra = args.child
+        print(json.dumps(measure(mode, system, int(size), json.loads(extra))))
+        return
+    print(f"load average at the start: {load()}")
+    quick = args.quick
+    if args.only in (None, "moves5"):
+        for transitions in (10**5, 10**6) if quick else (10**6, 10**7):
+            n = transitions // 5
+            modes = ["hand", "graph", "compiled", "arrays", "workers"]
+            if transitions > 10**6:
+                modes.remove("graph")  # about 5 GB of networkx world
+            rows = [run_child(m, "moves5", n, {}) for m in modes]
+            report(f"moves5, {transitions:.0e} transitions", rows, "hand")
+    if args.only in (None, "double"):
+        n = 2**20 if quick else 2**24
+        rows = [
+            run_child("arrays", "double", n, {}),
+            run_child("arrays", "double", n, {"max_states": n}),
+        ]
+        report("double (2 transitions per state), explore_arrays", rows, "")
+    if args.only in (None, "hanoi"):
+        discs = 11 if quick else 15
+        rows = [run_child("arrays", "hanoi", discs, {})]
+        report(f"Tower of Hanoi, {discs} discs, explore_arrays", rows, "")
+    if args.only in (None, "puzzle50"):
+        iterations = calibrate()
+        cost = min(_time(lambda: busy(iterations)) for _ in range(50))
+        size = 8 if quick else 9
+        print(f"\npuzzle50: {iterations} iterations of busy work, {cost * 1e6:.0f} µs here")
+        rows = [
+            run_child(m, "puzzle50", size, {"iterations": iterations})
+            for m in ("compiled", "workers", "cluster")
+        ]
+        report(
+            "sliding puzzle with a 50 µs successor function, serial against 2 workers",
+            rows,
+            "compiled",
+        )
+    print(f"\nload average at the end: {load()}")
 
 
 if __name__ == "__main__":

@@ -53,6 +53,10 @@
  *     A 64-bit hash of a state that is the same in every process (Python's
  *     hash of str and bytes is salted per process); ``fallback(x)`` hashes
  *     values of other types.
+ *
+ * intern_labels(index, labels, keys), owners(keys, parts, fallback)
+ *     For a partition of a parallel search: the index of each key (new ones
+ *     stored at the end of ``labels``), and the partition of each key.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -1503,6 +1507,98 @@ static PyObject *stable_hash(PyObject *Py_UNUSED(module), PyObject *args)
     return PyLong_FromUnsignedLongLong(h);
 }
 
+/* ------------------------------------------------------------------ partitions */
+
+static PyObject *intern_labels(PyObject *Py_UNUSED(module), PyObject *args)
+{
+    PyObject *index, *labels, *keys;
+    if (!PyArg_ParseTuple(args, "O!O!O:intern_labels", &PyDict_Type, &index, &PyList_Type, &labels,
+                          &keys))
+        return NULL;
+    PyObject *seq = PySequence_Fast(keys, "intern_labels: keys must be a sequence");
+    if (seq == NULL)
+        return NULL;
+    Py_ssize_t k = PySequence_Fast_GET_SIZE(seq);
+    PyObject *out = PyBytes_FromStringAndSize(NULL, k * (Py_ssize_t)sizeof(int64_t));
+    if (out == NULL) {
+        Py_DECREF(seq);
+        return NULL;
+    }
+    int64_t *lid = (int64_t *)PyBytes_AS_STRING(out);
+    PyObject *next = PyLong_FromSsize_t(PyList_GET_SIZE(labels));
+    if (next == NULL)
+        goto error;
+    for (Py_ssize_t i = 0; i < k; i++) {
+        PyObject *key = PySequence_Fast_GET_ITEM(seq, i);
+        PyObject *found = PyDict_SetDefault(index, key, next);
+        if (found == NULL)
+            goto error;
+        if (found == next) {
+            if (PyList_Append(labels, key) < 0)
+                goto error;
+            lid[i] = PyList_GET_SIZE(labels) - 1;
+            Py_SETREF(next, PyLong_FromSsize_t(PyList_GET_SIZE(labels)));
+            if (next == NULL)
+                goto error;
+        }
+        else
+            lid[i] = PyLong_AsSsize_t(found);
+    }
+    Py_DECREF(next);
+    Py_DECREF(seq);
+    return out;
+error:
+    Py_XDECREF(next);
+    Py_DECREF(seq);
+    Py_DECREF(out);
+    return NULL;
+}
+
+static PyObject *owners(PyObject *Py_UNUSED(module), PyObject *args)
+{
+    PyObject *keys, *fallback;
+    Py_ssize_t parts;
+    if (!PyArg_ParseTuple(args, "OnO:owners", &keys, &parts, &fallback))
+        return NULL;
+    if (parts < 1) {
+        PyErr_SetString(PyExc_ValueError, "owners: at least one partition");
+        return NULL;
+    }
+    PyObject *seq = PySequence_Fast(keys, "owners: keys must be a sequence");
+    if (seq == NULL)
+        return NULL;
+    Py_ssize_t k = PySequence_Fast_GET_SIZE(seq);
+    PyObject *out = PyBytes_FromStringAndSize(NULL, k * (Py_ssize_t)sizeof(int64_t));
+    if (out == NULL) {
+        Py_DECREF(seq);
+        return NULL;
+    }
+    int64_t *w = (int64_t *)PyBytes_AS_STRING(out);
+    for (Py_ssize_t i = 0; i < k; i++) {
+        PyObject *key = PySequence_Fast_GET_ITEM(seq, i);
+        uint64_t h;
+        int r = stable(key, &h);
+        if (r < 0)
+            goto error;
+        if (r > 0) {
+            PyObject *v = PyObject_CallOneArg(fallback, key);
+            if (v == NULL)
+                goto error;
+            h = PyLong_AsUnsignedLongLongMask(v);
+            Py_DECREF(v);
+            if (PyErr_Occurred())
+                goto error;
+        }
+        w[i] = (int64_t)(h % (uint64_t)parts);
+    }
+    Py_DECREF(seq);
+    return out;
+error:
+    Py_DECREF(seq);
+    Py_DECREF(out);
+    return NULL;
+}
+
 /* ------------------------------------------------------------------ module */
 
 static PyMethodDef methods[] = {
@@ -1513,6 +1609,9 @@ static PyMethodDef methods[] = {
     {"intern_codes", intern_codes, METH_VARARGS, "One batch of the search over int64 codes."},
     {"rehash", rehash, METH_VARARGS, "Fill an empty table with codes[0..n-1]."},
     {"stable_hash", stable_hash, METH_VARARGS, "A hash of x that every process agrees on."},
+    {"intern_labels", intern_labels, METH_VARARGS,
+     "The index of each key in index, storing new ones in order (int64 bytes)."},
+    {"owners", owners, METH_VARARGS, "stable_hash(key) % parts of each key (int64 bytes)."},
     {NULL, NULL, 0, NULL},
 };
 

@@ -18,11 +18,9 @@ compiled, and :func:`python_stable_hash`, its twin, value for value.
 from __future__ import annotations
 
 import hashlib
-import math
 import numbers
 import pickle
 import traceback
-from array import array
 from collections.abc import Callable, Hashable
 from typing import Any
 
@@ -31,9 +29,14 @@ import numpy as np
 from lts import _search
 
 __all__ = [
+    "PARTIAL",
     "Partition",
     "fallback_hash",
+    "intern_labels",
+    "owners",
     "portable",
+    "python_intern_labels",
+    "python_owners",
     "python_stable_hash",
     "stable_hash",
 ]
@@ -107,7 +110,23 @@ def python_stable_hash(x: Any) -> int:
 fallback_hash = python_stable_hash
 
 
-try:  # the compiled hash (setup.py); without it the twin gives the same values
+def python_intern_labels(index: dict[Hashable, int], labels: list[Hashable], keys: Any) -> bytes:
+    """The index of each key in ``index``, new ones stored at the end of ``labels`` (the twin)."""
+    out = []
+    for k in keys:
+        j = index.setdefault(k, len(labels))
+        if j == len(labels):
+            labels.append(k)
+        out.append(j)
+    return np.array(out, dtype=np.int64).tobytes()
+
+
+def python_owners(keys: Any, parts: int) -> bytes:
+    """``stable_hash(key) % parts`` of each key (the twin)."""
+    return np.array([python_stable_hash(k) % parts for k in keys], dtype=np.int64).tobytes()
+
+
+try:  # the compiled loops (setup.py); without them the twins give the same values
     from lts import _explore
 except ImportError:  # pragma: no cover - an install without a C compiler
 
@@ -115,11 +134,20 @@ except ImportError:  # pragma: no cover - an install without a C compiler
         """A 64-bit hash of ``x`` that every process agrees on."""
         return python_stable_hash(x)
 
+    intern_labels = python_intern_labels
+    owners = python_owners
+
 else:
 
     def stable_hash(x: Any) -> int:
         """A 64-bit hash of ``x`` that every process agrees on."""
         return _explore.stable_hash(x, fallback_hash)
+
+    intern_labels = _explore.intern_labels
+
+    def owners(keys: Any, parts: int) -> bytes:
+        """``stable_hash(key) % parts`` of each key, as int64 bytes."""
+        return _explore.owners(keys, parts, fallback_hash)
 
 
 def portable(value: Any) -> Any:
@@ -149,53 +177,18 @@ def _with_traceback(err: BaseException) -> BaseException:
     return err
 
 
-class _Outbox:
-    """The outcomes bound for one partition, by column (labels and actions listed once each)."""
-
-    __slots__ = ("act", "actions", "gid", "keyed", "keys", "pos", "prob", "reps", "slot", "state")
-
-    def __init__(self, keyed: bool) -> None:
-        self.gid = array("q")
-        self.pos = array("i")
-        self.act = array("i")
-        self.state = array("i")
-        self.prob: array[float] | None = None
-        self.actions: dict[Hashable, int] = {}
-        self.slot: dict[Hashable, int] = {}
-        self.keys: list[Hashable] = []
-        self.reps: list[Any] | None = [] if keyed else None
-        self.keyed = keyed
-
-    def add(self, gid: int, pos: int, a: Hashable, k: Hashable, v: Any, p: float) -> None:
-        j = self.slot.setdefault(k, len(self.keys))
-        if j == len(self.keys):
-            self.keys.append(k)
-            if self.reps is not None:
-                self.reps.append(v)
-        self.gid.append(gid)
-        self.pos.append(pos)
-        self.act.append(self.actions.setdefault(a, len(self.actions)))
-        self.state.append(j)
-        if p == p and self.prob is None:  # the first probability
-            self.prob = array("d", [math.nan]) * (len(self.gid) - 1)
-        if self.prob is not None:
-            self.prob.append(p)
-
-    def message(self) -> tuple[Any, ...]:
-        return (
-            self.gid,
-            self.pos,
-            self.act,
-            list(self.actions),
-            self.state,
-            self.keys,
-            self.reps,
-            self.prob,
-        )
+#: The action number of an outcome routed only to count what its source found:
+#: a source that failed (or was cut) after finding new states.
+PARTIAL = -1
 
 
 class Partition:
     """The states one worker owns, and the transitions into them.
+
+    Each level, the partition expands the states of the level it owns with
+    the serial search's own loop (``lts._explore.expand`` or its twin), on a
+    dictionary of that level alone: its targets are numbered there, once
+    each, and sent to their owners in one pickled message per owner.
 
     Parameters
     ----------
@@ -219,26 +212,19 @@ class Partition:
         self.part, self.parts = part, parts
         self.successors, self.key = successors, key
         self.max_states = max_states
+        self.core = _search.compiled_core or _search.python_core
         self.index: dict[Hashable, int] = {}
         self.labels: list[Hashable] = []
-        self.hashes: list[int] = []  # of each label, when it was stored
+        self.hashes = self.core.Tape()  # notes each label's hash when it is stored
         self.reps: list[Any] | None = None if key is None else []
         self.gid: list[int] = []  # -1: not numbered yet; -2: dropped by a cut
-        self.disc_gid: list[int] = []  # the earliest transition into each state: source,
-        self.disc_pos: list[int] = []  # its position among the source's outcomes,
-        self.disc_act: list[int] = []  # and its action (a local number)
-        self.fresh: list[int] = []  # states found since the last numbering
+        self.disc_act: list[int] = []  # the action of the earliest transition into each state
+        self.fresh_from = 0  # the states from here on were found last level
         self.level: list[int] = []  # the states to expand next, by global number
         self.actions: list[Hashable] = []
         self.act_index: dict[Hashable, int] = {}
-        self.e_src = array("q")
-        self.e_pos = array("i")
-        self.e_act = array("i")
-        self.e_dst = array("i")
-        self.e_prob: array[float] | None = None
-        self.level_edges = 0  # where the edges of the last level received begin
-        self.own: _Outbox | None = None
-        self.hashed_by_value = True
+        self.edges: list[tuple[Any, ...]] = []  # (src, pos, act, dst, prob) arrays, by level
+        self.own: tuple[Any, ...] | None = None
 
     # ------------------------------------------------------------------ helpers
 
@@ -252,24 +238,32 @@ class Partition:
             self.actions.append(a)
         return j
 
+    def _store(self, keys: list[Hashable], reps: list[Any] | None) -> Any:
+        """The local number of each key, storing the new ones (not numbered globally yet)."""
+        first = len(self.labels)
+        lids = np.frombuffer(intern_labels(self.index, self.labels, keys), dtype=np.int64)
+        n_new = len(self.labels) - first
+        if n_new:
+            self.hashes.hash_states(self.labels[first:])
+            if self.reps is not None:
+                fresh = np.flatnonzero(lids >= first).tolist()  # keys of a message are distinct
+                self.reps.extend((keys if reps is None else reps)[j] for j in fresh)
+            self.gid.extend([-1] * n_new)
+            self.disc_act.extend([-1] * n_new)
+        return lids
+
     # ------------------------------------------------------------------ steps
 
     def seed(self, items: list[tuple[int, Hashable, Any]]) -> None:
         """Take the initial states ``(global number, label, state)`` this partition owns."""
-        for g, k, x in items:
-            self.index[k] = len(self.labels)
-            self.labels.append(k)
-            self.hashes.append(hash(k))
-            if self.reps is not None:
-                self.reps.append(x)
-            self.gid.append(g)
-            self.disc_gid.append(-1)
-            self.disc_pos.append(-1)
-            self.disc_act.append(-1)
-            self.level.append(len(self.labels) - 1)
+        lids = self._store([k for _, k, _ in items], [x for _, _, x in items])
+        for (g, _, _), lid in zip(items, lids.tolist(), strict=True):
+            self.gid[lid] = g
+            self.level.append(lid)
+        self.fresh_from = len(self.labels)
 
     def expand(self, numbering: Any) -> tuple[dict[str, Any], list[bytes | None]]:
-        """Number the states found last level (``numbering[i]`` for ``fresh[i]``), then expand.
+        """Number the states found last level (``numbering[i]`` for the i-th), then expand.
 
         Returns a summary (``errors``: ``(global number, status)`` of the
         first state that failed, ``overflow``: states cut for sure,
@@ -278,177 +272,159 @@ class Partition:
         """
         if numbering is not None:
             self._number(numbering)
-        keyed = self.key is not None
-        boxes = [_Outbox(keyed) for _ in range(self.parts)]
+        level, self.level = self.level, []
+        labels = [self.labels[lid] for lid in level]
+        reps = None if self.reps is None else [self.reps[lid] for lid in level]
+        index = {k: i for i, k in enumerate(labels)}
+        gids = np.array([self.gid[lid] for lid in level], dtype=np.int64)
+        core = self.core
+        tape = core.Tape()
+        tape.hash_states(labels)
+        act_index: dict[Hashable, int] = {}
+        actions: list[Hashable] = []
         errors: list[tuple[int, Any]] = []
         overflow: list[int] = []
-        sent = 0
-        for lid in self.level:
-            g = self.gid[lid]
-            status, count, cut = self._expand_one(lid, g, boxes)
-            sent += count
-            if cut:
-                overflow.append(g)
-            if status is not None:
-                errors.append((g, portable(status)))
-                break  # later states of this partition do not matter: this one fails first
-        self.level = []
-        self.own = boxes[self.part]
-        blobs: list[bytes | None] = [
-            None if w == self.part else pickle.dumps(box.message(), protocol=5)
-            for w, box in enumerate(boxes)
-        ]
-        return {"errors": errors, "overflow": overflow, "outcomes": sent}, blobs
+        partial: tuple[int, int] | None = None  # (source, its first find) of a failing source
 
-    def _expand_one(
-        self, lid: int, g: int, boxes: list[_Outbox]
-    ) -> tuple[tuple[Any, ...] | None, int, bool]:
-        """Expand one state: ``(error status or None, outcomes sent, cut for sure)``."""
-        label = self.labels[lid]
-        state = label if self.reps is None else self.reps[lid]
-        try:
-            h0 = hash(label)
-        except Exception:
-            return (_search.MUTATED, g, None, None), 0, False
-        try:
-            it = iter(self.successors(state))
-        except Exception as err:
-            return (_search.RAISED, g, "successors", err), 0, False
-        log: list[tuple[Hashable, bool, float]] = []
-        any_triple = False
-        distinct: set[Hashable] | None = None if self.max_states is None else set()
-        pos = 0
-        sent = 0
-        while True:
-            try:
-                item = next(it)
-            except StopIteration:
-                break
-            except Exception as err:
-                return (_search.RAISED, g, "successors", err), sent, False
-            seq: Any
-            if type(item) is tuple and len(item) in (2, 3):
-                seq = item
+        def run(lo: int, hi: int, limit: int) -> tuple[Any, ...]:
+            return core.expand(
+                tape,
+                self.successors,
+                self.key,
+                index,
+                labels,
+                reps,
+                act_index,
+                actions,
+                lo,
+                hi,
+                limit,
+                _search.real,
+            )
+
+        # With a bound, one state per call: a state with more than max_states new
+        # targets is cut for sure, and what a failing state found can be counted.
+        steps = (
+            [(0, len(level))]
+            if self.max_states is None
+            else [(i, i + 1) for i in range(len(level))]
+        )
+        for lo, hi in steps:
+            before = len(labels)
+            status = run(lo, hi, -1 if self.max_states is None else before + self.max_states)
+            if status[0] == _search.DONE:
+                continue
+            u = status[1]
+            if status[0] == _search.CUT:
+                overflow.append(int(gids[u]))
             else:
-                try:
-                    seq = item if type(item) in (list, tuple) else list(item)
-                except Exception:
-                    return (_search.MALFORMED, g, item), sent, False
-                if len(seq) not in (2, 3):
-                    return (_search.MALFORMED, g, item), sent, False
-            a, v = seq[0], seq[1]
-            try:
-                hash(a)
-            except Exception as err:
-                return (_search.UNHASHABLE_ACTION, g, a, err), sent, False
-            p = math.nan
-            if len(seq) == 3:
-                got = _search.probability(seq[2], _search.real)
-                if got is None:
-                    return (_search.BAD_PROBABILITY, g, a, v, seq[2]), sent, False
-                p = got
-                any_triple = True
-                log.append((a, True, p))
-                if p == 0.0:
-                    pos += 1
-                    continue
+                errors.append((int(gids[u]), portable((status[0], int(gids[u]), *status[2:]))))
+                if self.max_states is not None:
+                    partial = (u, before)
+            break
+        cnt, dst, act, prob = (
+            None if b is None else np.frombuffer(b, dtype=t)
+            for b, t in zip(tape.arrays(), (np.int32, np.int32, np.int32, np.float64), strict=True)
+        )
+        expanded = len(cnt)
+        src = np.repeat(gids[:expanded], cnt)
+        pos = np.arange(len(dst), dtype=np.int64) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+        if partial is not None and partial[1] < len(labels):
+            # The failing state's finds, sent so that their owners count them for the
+            # bound (if the bound cuts that state, its failure is no error).
+            u, lo = partial
+            extra = np.arange(lo, len(labels), dtype=np.int32)
+            src = np.concatenate([src, np.full(len(extra), gids[u])])
+            pos = np.concatenate([pos, np.arange(len(extra), dtype=np.int64)])
+            dst = np.concatenate([dst, extra])
+            act = np.concatenate([act, np.full(len(extra), PARTIAL, dtype=np.int32)])
+            if prob is not None:
+                prob = np.concatenate([prob, np.full(len(extra), np.nan)])
+        owned = np.full(len(labels), self.part, dtype=np.int64)
+        n_level = len(level)
+        if len(labels) > n_level:
+            owned[n_level:] = np.frombuffer(owners(labels[n_level:], self.parts), dtype=np.int64)
+        owner_of = owned[dst] if len(dst) else np.zeros(0, dtype=np.int64)
+        blobs: list[bytes | None] = []
+        for w in range(self.parts):
+            sel = np.flatnonzero(owner_of == w)
+            slots, slot_of = np.unique(dst[sel], return_inverse=True)
+            keys = [labels[i] for i in slots.tolist()]
+            message = (
+                src[sel],
+                pos[sel],
+                act[sel],
+                slot_of.astype(np.int32).reshape(-1),
+                None if prob is None else prob[sel],
+                keys,
+                None if reps is None else [reps[i] for i in slots.tolist()],
+                actions,
+            )
+            if w == self.part:
+                self.own = message
+                blobs.append(None)
             else:
-                log.append((a, False, 0.0))
-            if self.key is not None:
-                try:
-                    k = self.key(v)
-                except Exception as err:
-                    return (_search.RAISED, g, "key", err, v, a), sent, False
-            else:
-                k = v
-            try:
-                hash(k)
-                w = self.owner(k)
-            except Exception as err:
-                return (_search.UNHASHABLE_STATE, g, v, k, err, a), sent, False
-            if distinct is not None and self.max_states is not None:
-                distinct.add(k)
-                if len(distinct) > self.max_states:
-                    return None, sent, True  # more new states than allowed, whatever they are
-            boxes[w].add(g, pos, a, k, v, p)
-            pos += 1
-            sent += 1
-        try:
-            h1: int | None = hash(label)
-        except Exception:
-            h1 = None
-        if h1 != h0:
-            return (_search.MUTATED, g, h0, h1), sent, False
-        if any_triple:
-            bad = _search.first_bad_pair(log)
-            if bad is not None:
-                code, a, total = bad
-                return ((code, g, a) if code == _search.MIXED else (code, g, a, total)), sent, False
-        return None, sent, False
+                blobs.append(pickle.dumps(message, protocol=5))
+        summary = {"errors": errors, "overflow": overflow, "outcomes": int(tape.m)}
+        return summary, blobs
 
     def absorb(self, blobs: list[bytes]) -> tuple[Any, Any]:
         """Receive the outcomes sent to this partition; the earliest transition into each new state.
 
-        Returns ``(source, position)`` arrays aligned with the states found
-        (``fresh``), which the coordinator merges to number them.
+        Returns ``(source, position)`` arrays, one entry per state found
+        (in the order they were stored), which the coordinator merges to
+        number them.
         """
         messages = [pickle.loads(b) for b in blobs if b is not None]
         if self.own is not None:
-            messages.append(self.own.message())
+            messages.append(self.own)
             self.own = None
-        self.level_edges = len(self.e_src)
-        index, labels, reps = self.index, self.labels, self.reps
-        gids = self.gid
-        for gid, pos, act, actions, state, keys, mreps, prob in messages:
-            local = [self._action(a) for a in actions]
-            lid_of = []
-            for j, k in enumerate(keys):
-                lid = index.setdefault(k, len(labels))
-                if lid == len(labels):
-                    labels.append(k)
-                    self.hashes.append(hash(k))
-                    if reps is not None:
-                        reps.append(mreps[j])
-                    gids.append(-1)
-                    self.disc_gid.append(-1)
-                    self.disc_pos.append(-1)
-                    self.disc_act.append(-1)
-                    self.fresh.append(lid)
-                lid_of.append(lid)
-            if prob is not None and self.e_prob is None:
-                self.e_prob = array("d", [math.nan]) * len(self.e_src)
-            for e in range(len(gid)):
-                lid = lid_of[state[e]]
-                g, ps, a = gid[e], pos[e], local[act[e]]
-                self.e_src.append(g)
-                self.e_pos.append(ps)
-                self.e_act.append(a)
-                self.e_dst.append(lid)
-                if self.e_prob is not None:
-                    self.e_prob.append(math.nan if prob is None else prob[e])
-                if gids[lid] == -1:
-                    dg = self.disc_gid[lid]
-                    if dg < 0 or (g, ps) < (dg, self.disc_pos[lid]):
-                        self.disc_gid[lid] = g
-                        self.disc_pos[lid] = ps
-                        self.disc_act[lid] = a
-        fresh = self.fresh
-        return (
-            np.array([self.disc_gid[x] for x in fresh], dtype=np.int64),
-            np.array([self.disc_pos[x] for x in fresh], dtype=np.int64),
+        self.fresh_from = first = len(self.labels)
+        parts = []
+        for src, pos, act, slot, prob, keys, reps, actions in messages:
+            local = np.array([self._action(a) for a in actions] + [PARTIAL], dtype=np.int32)
+            lids = self._store(keys, reps)
+            lid = lids[slot] if len(slot) else np.zeros(0, np.int64)
+            p = np.full(len(src), np.nan) if prob is None else prob
+            parts.append((src, pos, local[act], lid, p, prob is not None))
+        if parts:
+            src = np.concatenate([x[0] for x in parts])
+            pos = np.concatenate([x[1] for x in parts])
+            act = np.concatenate([x[2] for x in parts])
+            dst = np.concatenate([x[3] for x in parts])
+            prob = np.concatenate([x[4] for x in parts]) if any(x[5] for x in parts) else None
+        else:
+            src = pos = dst = np.zeros(0, dtype=np.int64)
+            act = np.zeros(0, dtype=np.int32)
+            prob = None
+        keep = act != PARTIAL
+        self.edges.append(
+            (src[keep], pos[keep], act[keep], dst[keep], None if prob is None else prob[keep])
         )
+        # The earliest transition into each state new here: by (source, position).
+        n_fresh = len(self.labels) - first
+        disc_src = np.full(n_fresh, -1, dtype=np.int64)
+        disc_pos = np.full(n_fresh, -1, dtype=np.int64)
+        into = np.flatnonzero(dst >= first)
+        if len(into):
+            order = into[np.lexsort((pos[into], src[into], dst[into]))]
+            d = dst[order]
+            head = np.ones(len(order), dtype=bool)
+            head[1:] = d[1:] != d[:-1]
+            best = order[head]
+            disc_src[dst[best] - first] = src[best]
+            disc_pos[dst[best] - first] = pos[best]
+            for lid, a in zip(dst[best].tolist(), act[best].tolist(), strict=True):
+                self.disc_act[lid] = a
+        return disc_src, disc_pos
 
     def _number(self, numbering: Any) -> None:
-        """Give the states found last level their global numbers, and make them the next level."""
-        fresh = self.fresh
-        order = []
-        for lid, g in zip(fresh, np.asarray(numbering).tolist(), strict=True):
-            self.gid[lid] = g
-            if g >= 0:
-                order.append((g, lid))
-        order.sort()
-        self.level = [lid for _, lid in order]
-        self.fresh = []
+        """Give the states found last level their global numbers; they make the next level."""
+        numbers = np.asarray(numbering, dtype=np.int64)
+        first = self.fresh_from
+        self.gid[first : first + len(numbers)] = numbers.tolist()
+        kept = np.flatnonzero(numbers >= 0)
+        self.level = (first + kept[np.argsort(numbers[kept])]).tolist()
 
     def cut(self, numbering: Any, cut: int | None) -> None:
         """End the search: number the last states found (``-2``: dropped); drop the cut edges.
@@ -459,20 +435,21 @@ class Partition:
         if numbering is not None:
             self._number(numbering)
         self.level = []
-        if cut is None:
+        if cut is None or not self.edges:
             return
-        lo = self.level_edges
-        keep = [e for e in range(lo, len(self.e_src)) if self.e_src[e] < cut]
-        for name in ("e_src", "e_pos", "e_act", "e_dst", "e_prob"):
-            arr = getattr(self, name)
-            if arr is not None:
-                kept = type(arr)(arr.typecode, (arr[e] for e in keep))
-                del arr[lo:]
-                arr.extend(kept)
+        src, pos, act, dst, prob = self.edges[-1]
+        keep = src < cut
+        self.edges[-1] = (
+            src[keep],
+            pos[keep],
+            act[keep],
+            dst[keep],
+            None if prob is None else prob[keep],
+        )
 
     def verify(self) -> tuple[int, Hashable] | None:
         """The global number and label of the first state found changed since it was stored."""
-        bad = _search.first_changed(self.labels, self.hashes)
+        bad = self.core.verify(self.hashes, self.labels)
         if bad >= 0 and self.gid[bad] >= 0:
             return self.gid[bad], self.labels[bad]
         return None
@@ -481,16 +458,25 @@ class Partition:
         """The states (global numbers and labels) and transitions (global numbers) held here."""
         g = np.array(self.gid, dtype=np.int64)
         keep = np.flatnonzero(g >= 0)
-        dst_lid = np.frombuffer(self.e_dst, dtype=np.int32).astype(np.int64)
-        dst = g[dst_lid] if len(dst_lid) else dst_lid
+        edges = self.edges or [(np.zeros(0, np.int64),) * 3 + (np.zeros(0, np.int64), None)]
+        src, pos, act, dst = (np.concatenate([e[i] for e in edges]) for i in range(4))
+        probs = [e[4] for e in edges]
+        prob = None
+        if any(p is not None for p in probs):
+            prob = np.concatenate(
+                [
+                    np.full(len(e[0]), np.nan) if p is None else p
+                    for e, p in zip(edges, probs, strict=True)
+                ]
+            )
         return {
             "gid": g[keep],
             "labels": [self.labels[i] for i in keep.tolist()],
-            "src": np.frombuffer(self.e_src, dtype=np.int64).copy(),
-            "pos": np.frombuffer(self.e_pos, dtype=np.int32).astype(np.int64),
-            "act": np.frombuffer(self.e_act, dtype=np.int32).copy(),
-            "dst": dst,
-            "prob": None if self.e_prob is None else np.frombuffer(self.e_prob).copy(),
+            "src": src.astype(np.int64),
+            "pos": pos.astype(np.int64),
+            "act": act.astype(np.int32),
+            "dst": g[dst.astype(np.int64)] if len(dst) else dst.astype(np.int64),
+            "prob": prob,
             "actions": list(self.actions),
         }
 

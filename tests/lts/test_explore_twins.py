@@ -426,3 +426,33 @@ class TestStableHash:
         }
         assert len(outs) == 1
         assert outs.pop().strip() == str([_partition.stable_hash(v) for v in values])
+
+
+class TestPartitionLoops:
+    @given(st.lists(st.lists(VALUES, max_size=6), max_size=4), st.integers(1, 5))
+    def test_interning_and_owners_are_their_twins(
+        self, batches: list[list[Any]], parts: int
+    ) -> None:
+        keys_of = [[k for k in batch if _hashable(k)] for batch in batches]
+        got: list[Any] = []
+        for intern in (_partition.python_intern_labels, _explore.intern_labels):
+            index: dict[Any, int] = {}
+            labels: list[Any] = []
+            lids = [
+                np.frombuffer(intern(index, labels, keys), dtype=np.int64).tolist()
+                for keys in keys_of
+            ]
+            got.append((lids, labels, index))
+        assert repr(got[0]) == repr(got[1])
+        for keys in keys_of:
+            assert _partition.python_owners(keys, parts) == _explore.owners(
+                keys, parts, _partition.fallback_hash
+            )
+
+
+def _hashable(x: Any) -> bool:
+    try:
+        hash(x)
+    except TypeError:
+        return False
+    return True
