@@ -143,7 +143,7 @@ else:
         """A 64-bit hash of ``x`` that every process agrees on."""
         return _explore.stable_hash(x, fallback_hash)
 
-    intern_labels = _explore.intern_labels
+    intern_labels = _explore.intern_labels  # type: ignore[assignment]
 
     def owners(keys: Any, parts: int) -> bytes:
         """``stable_hash(key) % parts`` of each key, as int64 bytes."""
@@ -322,10 +322,11 @@ class Partition:
                 if self.max_states is not None:
                     partial = (u, before)
             break
-        cnt, dst, act, prob = (
-            None if b is None else np.frombuffer(b, dtype=t)
-            for b, t in zip(tape.arrays(), (np.int32, np.int32, np.int32, np.float64), strict=True)
-        )
+        raw_cnt, raw_dst, raw_act, raw_prob = tape.arrays()
+        cnt = np.frombuffer(raw_cnt, dtype=np.int32)
+        dst = np.frombuffer(raw_dst, dtype=np.int32)
+        act = np.frombuffer(raw_act, dtype=np.int32)
+        prob = None if raw_prob is None else np.frombuffer(raw_prob, dtype=np.float64)
         expanded = len(cnt)
         src = np.repeat(gids[:expanded], cnt)
         pos = np.arange(len(dst), dtype=np.int64) - np.repeat(np.cumsum(cnt) - cnt, cnt)
