@@ -12,7 +12,7 @@ transitions and cuts; the tests hold them to each other.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Hashable
+from collections.abc import Callable, Hashable, Iterator, Set
 from typing import Any
 
 import numpy as np
@@ -32,6 +32,7 @@ from lts.labels import Path
 
 __all__ = [
     "BATCH",
+    "CodeSet",
     "RunsTable",
     "SlotTable",
     "Table",
@@ -74,6 +75,77 @@ def initial_codes(initial: Any) -> Codes:
     arr = arr.astype(np.int64)
     _, first = np.unique(arr, return_index=True)
     return arr[np.sort(first)]
+
+
+class CodeSet(Set[int]):
+    """A read-only set of int64 codes, held as one array (the frontier of a large search).
+
+    A frozenset of ints would cost about 70 bytes a code; this set is a
+    view of the world's own states array where it can be, and behaves as
+    the frozenset of Python ints it stands for: ``in``, iteration, ``len``,
+    and equality with any set (``C.graph["frontier"] == {3, 5}``).
+
+    Parameters
+    ----------
+    codes : array_like of int
+        Distinct int64 codes (used as given: a view stays a view).
+
+    Raises
+    ------
+    LtsTypeError
+        If ``codes`` is not a one-dimensional integer array.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> S = CodeSet(np.array([7, 3, 5]))
+    >>> 3 in S, 4 in S, len(S), S == {3, 5, 7}, sorted(S)
+    (True, False, 3, True, [3, 5, 7])
+    """
+
+    __slots__ = ("_sorted", "array")
+
+    array: npt.NDArray[np.int64]
+
+    def __init__(self, codes: npt.ArrayLike) -> None:
+        arr = np.asarray(codes)
+        if arr.ndim != 1 or not (np.issubdtype(arr.dtype, np.integer) or arr.size == 0):
+            raise LtsTypeError(f"a CodeSet holds a 1-D integer array, got {arr.dtype} {arr.shape}")
+        arr = arr.astype(np.int64, copy=False).view()
+        arr.setflags(write=False)
+        self.array = arr
+        self._sorted: npt.NDArray[np.int64] | None = None
+
+    def __len__(self) -> int:
+        return len(self.array)
+
+    def __iter__(self) -> Iterator[int]:
+        for lo in range(0, len(self.array), 1 << 16):
+            yield from self.array[lo : lo + (1 << 16)].tolist()
+
+    def __contains__(self, x: object) -> bool:
+        if isinstance(x, bool | np.bool_) or not isinstance(x, int | np.integer):
+            return False
+        v = int(x)
+        if not np.iinfo(np.int64).min <= v <= np.iinfo(np.int64).max or not len(self.array):
+            return False
+        if self._sorted is None:
+            self._sorted = np.sort(self.array)  # made on the first question
+        k = int(np.searchsorted(self._sorted, v))
+        return k < len(self._sorted) and int(self._sorted[k]) == v
+
+    def __repr__(self) -> str:
+        shown = ", ".join(str(x) for x in self.array[:6].tolist())
+        more = ", ..." if len(self.array) > 6 else ""
+        return f"CodeSet({{{shown}{more}}}, n={len(self.array)})"
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (CodeSet, (np.array(self.array),))
+
+    @classmethod
+    def _from_iterable(cls, it: Any) -> frozenset[Any]:  # type: ignore[override]
+        # What collections.abc.Set's operations (&, |, -) build: an ordinary frozenset.
+        return frozenset(it)
 
 
 class Table:
@@ -371,10 +443,8 @@ def search(
     out_ptr = S.out_ptr.finish(n + 1)
     src, act, dst = S.src.finish(m), S.act.finish(m), S.dst.finish(m)
     labels = actions if actions is not None else list(range(seen_actions))
-    graph = {
-        "initial": frozenset(codes[: S.n_initial].tolist()),
-        "frontier": frozenset(codes[head:n].tolist()),
-    }
+    # Views of the states array: a frontier as large as the world costs nothing more.
+    graph = {"initial": CodeSet(codes[: S.n_initial]), "frontier": CodeSet(codes[head:n])}
     del S
     return CompiledLTS(
         IntegerStates(codes), labels, src, act, dst, graph=graph, presorted=True, out_ptr=out_ptr

@@ -23,11 +23,12 @@ import numpy as np
 import numpy.typing as npt
 
 from lts import _search
+from lts._codes import CodeSet
 from lts._validate import require_hashable
 from lts.compiled import CompiledLTS
 from lts.errors import LtsError, LtsTypeError
 
-__all__ = ["explore", "explore_arrays"]
+__all__ = ["CodeSet", "explore", "explore_arrays"]
 
 #: Explorations that expand more states than this show a progress bar on a terminal.
 PROGRESS_AFTER = 10_000
@@ -358,10 +359,11 @@ def explore_arrays(
     CompiledLTS
         ``C.states`` is an :class:`~lts.compiled.IntegerStates` of the codes
         in discovery order; ``C.graph["initial"]`` and
-        ``C.graph["frontier"]`` are frozensets of codes, by the same rules
-        as :func:`explore`'s. The world equals :func:`explore`'s on the
-        same system written state by state (same states in the same order,
-        transitions, initial states and frontier).
+        ``C.graph["frontier"]`` are :class:`CodeSet` s (sets of codes held
+        as arrays, equal to the frozensets :func:`explore` gives), by the
+        same rules as :func:`explore`'s. The world equals :func:`explore`'s
+        on the same system written state by state (same states in the same
+        order, transitions, initial states and frontier).
 
     Raises
     ------
@@ -414,11 +416,11 @@ def explore_arrays(
     ...     action = np.repeat([0, 1], k)
     ...     return index, action, np.concatenate([(codes + 1) % 8, (codes * 2) % 8])
     >>> C = lts.explore_arrays([0], moves, actions=["inc", "double"])
-    >>> list(C.states), C.n_transitions, C.graph["frontier"]
-    ([0, 1, 2, 3, 4, 6, 5, 7], 16, frozenset())
+    >>> list(C.states), C.n_transitions, C.graph["frontier"] == set()
+    ([0, 1, 2, 3, 4, 6, 5, 7], 16, True)
     >>> D = lts.explore_arrays(0, moves, max_depth=2)
     >>> list(D.states), D.graph["frontier"]
-    ([0, 1, 2], frozenset({2}))
+    ([0, 1, 2], CodeSet({2}, n=1))
     """
     from lts import _codes
 

@@ -10,6 +10,7 @@ project's errors, naming the state.
 
 from __future__ import annotations
 
+import pickle
 from typing import Any
 
 import numpy as np
@@ -251,3 +252,24 @@ class TestInitialAndBounds:
     def test_an_empty_start(self) -> None:
         C = lts.explore_arrays(np.zeros(0, np.int64), _moves)
         assert C.n_states == 0 and C.graph == {"initial": frozenset(), "frontier": frozenset()}
+
+
+class TestCodeSet:
+    def test_it_is_the_frozenset_it_stands_for(self) -> None:
+        S = lts.exploration.CodeSet(np.array([9, -4, 2**62]))
+        assert S == frozenset({9, -4, 2**62}) == S
+        assert {9} != S and len(S) == 3 and list(S) == [9, -4, 2**62]
+        assert (9 in S, np.int64(-4) in S, True in S, "9" in S, 2**70 in S) == (
+            True,
+            True,
+            False,
+            False,
+            False,
+        )
+        assert S & {9, 10} == {9}  # the set operations of collections.abc.Set
+        assert pickle.loads(pickle.dumps(S)) == S
+
+    def test_the_frontier_is_a_view_of_the_states(self) -> None:
+        C = lts.explore_arrays(0, _moves, max_depth=3)
+        frontier = C.graph["frontier"]
+        assert frontier == {3} and np.shares_memory(frontier.array, C.states.array)

@@ -343,6 +343,11 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
         ("scheduler an int", lambda: lts.explore(0, lambda x: [], scheduler=8786), TYPE),
         ("progress a string", lambda: lts.explore(0, lambda x: [], progress="on"), TYPE),
     ],
+    "lts._codes.CodeSet": [
+        ("floats", lambda: lts.exploration.CodeSet(np.array([0.5])), TYPE),
+        ("2-D", lambda: lts.exploration.CodeSet(np.zeros((2, 2), dtype=int)), TYPE),
+        ("strings", lambda: lts.exploration.CodeSet(["a"]), TYPE),
+    ],
     "lts.exploration.explore_arrays": [
         ("successors not callable", lambda: lts.explore_arrays([0], None), TYPE),
         ("float codes", lambda: lts.explore_arrays([0.5], _codes_moves), TYPE),
