@@ -143,7 +143,7 @@ class CodeSet(Set[int]):
         return (CodeSet, (np.array(self.array),))
 
     @classmethod
-    def _from_iterable(cls, it: Any) -> frozenset[Any]:  # type: ignore[override]
+    def _from_iterable(cls, it: Any) -> frozenset[Any]:
         # What collections.abc.Set's operations (&, |, -) build: an ordinary frozenset.
         return frozenset(it)
 
