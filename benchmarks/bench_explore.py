@@ -21,11 +21,14 @@ Systems:
 * ``double`` — states ``0..2**24-1`` (16.7 M), two moves (``x+1``, ``2x``
   modulo ``n``: 2 transitions per state), for ``arrays`` alone, with and
   without ``max_states`` (which sizes the table once).
-* ``hanoi`` — the Tower of Hanoi with 15 discs (14.3 M states, about 3
-  transitions per state), a disc's peg in 2 bits of the code.
+* ``puzzle15`` — the 4×4 sliding puzzle in 64 bits (a tile per nibble),
+  explored from the solved board up to ``max_states=2**24`` (about 2.9
+  transitions per state; the bound cuts the search in its 22nd level, so
+  the frontier is most of the world).
 * ``puzzle50`` — the 3×3 sliding puzzle (181 440 states) whose successor
-  function also does about 50 µs of computation (a calibrated loop), serial
-  against two workers.
+  function (written on tuples, as a user would) also does about 50 µs of
+  computation (a calibrated loop), serial against two workers; ``--quick``
+  takes the 2×4 puzzle (20 160 states).
 
 Every measurement runs in a fresh subprocess (``--child``), so peaks of
 memory do not mix: it prints wall and CPU time, states per second and bytes
@@ -115,34 +118,56 @@ class Double:
         return index, action, nxt
 
 
-class Hanoi:
-    """The Tower of Hanoi on codes: disc ``d`` (0 the smallest) on peg ``(code >> 2d) & 3``.
+class Puzzle15:
+    """The 4×4 sliding puzzle on codes: the tile at cell ``i`` in bits ``4i..4i+3``, 0 the blank.
 
-    A move takes the top disc of peg ``p`` to peg ``q`` when it is smaller
-    than ``q``'s top disc (or ``q`` is empty); action ``3p + q``.
+    A move slides a tile into the blank (the blank goes up, down, left or
+    right: actions 0..3); the code changes in the two nibbles.
     """
 
-    def __init__(self, discs: int) -> None:
-        self.discs = discs
+    SHIFTS = np.arange(0, 64, 4, dtype=np.int64)
 
     def __call__(self, codes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        k, none = len(codes), self.discs
-        top = np.full((3, k), none, dtype=np.int64)  # the smallest disc on each peg
-        for d in range(self.discs - 1, -1, -1):
-            peg = (codes >> (2 * d)) & 3
-            for p in range(3):
-                top[p][peg == p] = d
+        k = len(codes)
+        nibbles = (codes[:, None] >> self.SHIFTS) & 15
+        blank = np.argmax(nibbles == 0, axis=1)
+        row, col = blank // 4, blank % 4
+        rows = np.arange(k)
         index, action, nxt = [], [], []
-        for p in range(3):
-            for q in range(3):
-                if p == q:
-                    continue
-                ok = np.flatnonzero(top[p] < top[q])
-                d = top[p][ok]
-                index.append(ok)
-                action.append(np.full(len(ok), 3 * p + q, dtype=np.int8))
-                nxt.append(codes[ok] ^ ((p ^ q) << (2 * d)))
+        for a, (ok, delta) in enumerate(((row > 0, -4), (row < 3, 4), (col > 0, -1), (col < 3, 1))):
+            i = np.flatnonzero(ok)
+            other = blank[i] + delta
+            tile = nibbles[rows[i], other]
+            index.append(i)
+            action.append(np.full(len(i), a, dtype=np.int8))
+            nxt.append(codes[i] + (tile << (4 * blank[i])) - (tile << (4 * other)))
         return np.concatenate(index), np.concatenate(action), np.concatenate(nxt)
+
+
+#: The 15-puzzle solved: tile i+1 at cell i, the blank last.
+PUZZLE15_GOAL = sum((i + 1) << (4 * i) for i in range(15))
+
+
+def puzzle_successors(cols: int) -> Callable[[tuple[int, ...]], list[tuple[str, tuple[int, ...]]]]:
+    """The sliding puzzle with ``cols`` columns on tuples (the blank is 0), as a user writes it."""
+
+    def successors(board: tuple[int, ...]) -> list[tuple[str, tuple[int, ...]]]:
+        b = board.index(0)
+        r, c = divmod(b, cols)
+        out = []
+        for name, ok, j in (
+            ("up", r > 0, b - cols),
+            ("down", b + cols < len(board), b + cols),
+            ("left", c > 0, b - 1),
+            ("right", c < cols - 1, b + 1),
+        ):
+            if ok:
+                cells = list(board)
+                cells[b], cells[j] = cells[j], 0
+                out.append((name, tuple(cells)))
+        return out
+
+    return successors
 
 
 def busy(iterations: int) -> int:
@@ -204,14 +229,12 @@ def measure(mode: str, system: str, size: int, extra: dict[str, Any]) -> dict[st
         actions: list[Any] | None = ACTIONS5
     elif system == "double":
         initial, vectorised, actions = 0, Double(size), ["inc", "double"]
-    elif system == "hanoi":
-        initial, vectorised, actions = 0, Hanoi(size), None
+    elif system == "puzzle15":
+        initial, vectorised, actions = PUZZLE15_GOAL, Puzzle15(), ["up", "down", "left", "right"]
     elif system == "puzzle50":
-        from reversibility.examples import sliding_puzzle
-
-        rows, cols = (3, 3) if size == 9 else (2, 4)
-        initial, plain = sliding_puzzle(rows, cols)
-        successors = Slow(plain, extra["iterations"])
+        cols = 3 if size == 9 else 4
+        initial = (*range(1, size), 0)
+        successors = Slow(puzzle_successors(cols), extra["iterations"])
     else:
         raise SystemExit(f"unknown system {system!r}")
     gc.collect()
@@ -300,7 +323,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="smaller sizes, in about two minutes")
     parser.add_argument(
-        "--only", choices=["moves5", "double", "hanoi", "puzzle50"], help="one system only"
+        "--only", choices=["moves5", "double", "puzzle15", "puzzle50"], help="one system only"
     )
     parser.add_argument("--child", nargs=4, help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -325,10 +348,10 @@ def main() -> None:
             run_child("arrays", "double", n, {"max_states": n}),
         ]
         report("double (2 transitions per state), explore_arrays", rows, "")
-    if args.only in (None, "hanoi"):
-        discs = 11 if quick else 15
-        rows = [run_child("arrays", "hanoi", discs, {})]
-        report(f"Tower of Hanoi, {discs} discs, explore_arrays", rows, "")
+    if args.only in (None, "puzzle15"):
+        bound = 2**20 if quick else 2**24
+        rows = [run_child("arrays", "puzzle15", 16, {"max_states": bound})]
+        report("15-puzzle in 64 bits, explore_arrays", rows, "")
     if args.only in (None, "puzzle50"):
         iterations = calibrate()
         cost = min(_time(lambda: busy(iterations)) for _ in range(50))
