@@ -118,7 +118,7 @@ def explore(
 
     Parameters
     ----------
-    initial : state or list of states
+    initial : object or list
         A :class:`list` holds several initial states; any other value (a
         tuple included, since robot states are tuples) is one state.
     successors : callable
