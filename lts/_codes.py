@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from lts._search import Progress, where
+from lts._search import ProgressBar, where
 from lts.compiled import CompiledLTS, IntegerStates
 from lts.errors import (
     ExplorationError,
@@ -37,7 +37,7 @@ __all__ = [
     "SlotTable",
     "Table",
     "initial_codes",
-    "search",
+    "search_codes",
     "table_class",
 ]
 
@@ -50,9 +50,9 @@ Codes = npt.NDArray[np.int64]
 Ints = npt.NDArray[np.int32]
 
 try:  # the compiled table (setup.py); without it the numpy twin
-    from lts import _explore
+    from lts._explore import Buffer, intern_codes, rehash
 except ImportError:  # pragma: no cover - an install without a C compiler
-    _explore = None  # type: ignore[assignment]
+    Buffer = intern_codes = rehash = None  # type: ignore[assignment,misc]
 
 
 def initial_codes(initial: Any) -> Codes:
@@ -182,10 +182,10 @@ class SlotTable(Table):
         cap = max(2 * len(self.slots), 1 << max(int(least - 1).bit_length(), 1))
         self.slots = np.zeros(0, dtype=np.uint32)  # the old one goes before the new one comes
         self.slots = np.zeros(cap, dtype=np.uint32)
-        _explore.rehash(self.slots, codes, n)
+        rehash(self.slots, codes, n)
 
     def intern(self, *args: Any) -> tuple[int, int, int, int]:
-        return _explore.intern_codes(self.slots, *args)
+        return intern_codes(self.slots, *args)
 
 
 class RunsTable(Table):
@@ -278,7 +278,7 @@ def _as_array(data: Any, dtype: Any) -> Any:
 
 def table_class() -> type[Table]:
     """The table this install uses: the compiled one when ``lts._explore`` is built."""
-    return SlotTable if _explore is not None else RunsTable
+    return SlotTable if intern_codes is not None else RunsTable
 
 
 class Growable:
@@ -290,9 +290,9 @@ class Growable:
 
     def __init__(self, dtype: Any, capacity: int = 1024) -> None:
         self.dtype = np.dtype(dtype)
-        if _explore is not None:
+        if Buffer is not None:
             fmt = {np.dtype(np.int64): "q", np.dtype(np.int32): "i", np.dtype(np.uint32): "I"}
-            self.data: Any = _explore.Buffer(fmt[self.dtype], capacity)
+            self.data: Any = Buffer(fmt[self.dtype], capacity)
         else:
             self.data = np.empty(capacity, dtype=self.dtype)
 
@@ -300,7 +300,7 @@ class Growable:
         """Room for at least ``need`` items (grown by half at least)."""
         if need <= len(self.data):
             return
-        if _explore is not None:
+        if Buffer is not None:
             self.data.reserve(need)
         else:
             grown = np.empty(max(need, len(self.data) * 3 // 2), dtype=self.dtype)
@@ -397,14 +397,14 @@ class _Search:
         return Path(reversed(steps))
 
 
-def search(
+def search_codes(
     starts: Codes,
     successors: Callable[[Codes], Any],
     *,
     max_states: int | None,
     max_depth: int | None,
     actions: list[Hashable] | None,
-    progress: Progress,
+    progress: ProgressBar,
     table: Table | None = None,
 ) -> CompiledLTS:
     """Explore from ``starts``; see :func:`lts.explore_arrays`."""

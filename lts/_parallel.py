@@ -1,6 +1,6 @@
 """The coordinator of a parallel exploration, and where its partitions run.
 
-:func:`explore` runs the breadth-first search of :func:`lts.explore` level
+:func:`explore_partitioned` runs the breadth-first search of :func:`lts.explore` level
 by level over ``N`` partitions (``lts._partition.Partition``): each expands
 the states it owns and sends their outcomes to the owners of the targets;
 the owners report the earliest transition into each state new to them; the
@@ -34,8 +34,8 @@ from typing import Any
 
 import numpy as np
 
-from lts import _search
 from lts._partition import Partition, stable_hash
+from lts._search import ProgressBar, Recording, error_for, initial, where
 from lts.errors import ExplorationError, ExplorationInterrupted, LtsError
 from lts.labels import Path
 
@@ -45,7 +45,7 @@ __all__ = [
     "InProcess",
     "Processes",
     "Transport",
-    "explore",
+    "explore_partitioned",
     "transport_for",
 ]
 
@@ -436,7 +436,7 @@ def transport_for(scheduler: Any, workers: int | None, payload: tuple[Any, ...])
 # --------------------------------------------------------------------------- the search
 
 
-def explore(
+def explore_partitioned(
     starts: list[Any],
     successors: Callable[[Any], Any],
     key: Callable[[Any], Hashable] | None,
@@ -445,11 +445,11 @@ def explore(
     max_depth: int | None,
     workers: int | None,
     scheduler: Any,
-    progress: _search.Progress,
+    progress: ProgressBar,
     transport: Callable[[tuple[Any, ...]], Transport] | None = None,
-) -> _search.Recording:
+) -> Recording:
     """The parallel search; the same recording as the serial one (see the module docstring)."""
-    _, labels0, reps0 = _search.initial(starts, key)
+    _, labels0, reps0 = initial(starts, key)
     n0 = len(labels0)
     if max_states is not None and n0 > max_states:
         raise LtsError(f"max_states={max_states} is fewer than the {n0} initial states")
@@ -475,9 +475,9 @@ def _search_levels(
     reps0: list[Any] | None,
     max_states: int | None,
     max_depth: int | None,
-    progress: _search.Progress,
+    progress: ProgressBar,
     counts: dict[str, int],
-) -> _search.Recording:
+) -> Recording:
     parts = T.parts
     n0 = len(labels0)
     seeds: list[list[tuple[int, Hashable, Any]]] = [[] for _ in range(parts)]
@@ -544,7 +544,7 @@ def _search_levels(
         raise ExplorationError(
             f"the state {label!r} changed after it was stored: its hash or equality is not "
             "what it was when the search stored it (did successors modify a state instead of "
-            f"returning a new one?); {_search.where(trace)}",
+            f"returning a new one?); {where(trace)}",
             state=label,
             trace=trace,
         )
@@ -582,10 +582,10 @@ def _worker_error(
     label, shown = T.call("label_of", [((g if owner[g] == p else None),) for p in range(T.parts)])[
         owner[g]
     ]
-    return _search.error_for(status, label, shown, trace, keyed=reps0 is not None)
+    return error_for(status, label, shown, trace, keyed=reps0 is not None)
 
 
-def _recording(pieces: list[dict[str, Any]], n: int, expanded: int, n0: int) -> _search.Recording:
+def _recording(pieces: list[dict[str, Any]], n: int, expanded: int, n0: int) -> Recording:
     """The recording of the whole search, from each partition's states and transitions."""
     labels: list[Hashable] = [None] * n
     for piece in pieces:
@@ -629,7 +629,7 @@ def _recording(pieces: list[dict[str, Any]], n: int, expanded: int, n0: int) -> 
     order = np.lexsort((pos, src))  # the order the serial search records them in
     src, dst, act = src[order], dst[order], act[order]
     cnt = np.bincount(src, minlength=expanded)[:expanded].astype(np.int32)
-    return _search.Recording(
+    return Recording(
         labels,
         actions,
         n0,

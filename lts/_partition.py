@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from lts import _search
+from lts._search import CUT, DONE, compiled_core, python_core, real
 
 __all__ = [
     "PARTIAL",
@@ -127,7 +127,9 @@ def python_owners(keys: Any, parts: int) -> bytes:
 
 
 try:  # the compiled loops (setup.py); without them the twins give the same values
-    from lts import _explore
+    from lts._explore import intern_labels as compiled_intern_labels
+    from lts._explore import owners as compiled_owners
+    from lts._explore import stable_hash as compiled_stable_hash
 except ImportError:  # pragma: no cover - an install without a C compiler
 
     def stable_hash(x: Any) -> int:
@@ -141,13 +143,13 @@ else:
 
     def stable_hash(x: Any) -> int:
         """A 64-bit hash of ``x`` that every process agrees on."""
-        return _explore.stable_hash(x, fallback_hash)
+        return compiled_stable_hash(x, fallback_hash)
 
-    intern_labels = _explore.intern_labels  # type: ignore[assignment]
+    intern_labels = compiled_intern_labels  # type: ignore[assignment]
 
     def owners(keys: Any, parts: int) -> bytes:
         """``stable_hash(key) % parts`` of each key, as int64 bytes."""
-        return _explore.owners(keys, parts, fallback_hash)
+        return compiled_owners(keys, parts, fallback_hash)
 
 
 def portable(value: Any) -> Any:
@@ -212,7 +214,7 @@ class Partition:
         self.part, self.parts = part, parts
         self.successors, self.key = successors, key
         self.max_states = max_states
-        self.core = _search.compiled_core or _search.python_core
+        self.core = compiled_core or python_core
         self.index: dict[Hashable, int] = {}
         self.labels: list[Hashable] = []
         self.hashes = self.core.Tape()  # notes each label's hash when it is stored
@@ -299,7 +301,7 @@ class Partition:
                 lo,
                 hi,
                 limit,
-                _search.real,
+                real,
             )
 
         # With a bound, one state per call: a state with more than max_states new
@@ -312,10 +314,10 @@ class Partition:
         for lo, hi in steps:
             before = len(labels)
             status = run(lo, hi, -1 if self.max_states is None else before + self.max_states)
-            if status[0] == _search.DONE:
+            if status[0] == DONE:
                 continue
             u = status[1]
-            if status[0] == _search.CUT:
+            if status[0] == CUT:
                 overflow.append(int(gids[u]))
             else:
                 errors.append((int(gids[u]), portable((status[0], int(gids[u]), *status[2:]))))

@@ -49,7 +49,7 @@ __all__ = [
     "UNHASHABLE_ACTION",
     "UNHASHABLE_STATE",
     "Core",
-    "Progress",
+    "ProgressBar",
     "Recording",
     "Tape",
     "action_order",
@@ -57,7 +57,7 @@ __all__ = [
     "compiled_core",
     "discovery_trace",
     "error_for",
-    "expand",
+    "expand_states",
     "first_bad_pair",
     "first_changed",
     "initial",
@@ -65,7 +65,7 @@ __all__ = [
     "probability",
     "python_core",
     "real",
-    "search",
+    "search_states",
     "sort_segments",
     "to_compiled",
     "to_graph",
@@ -193,7 +193,7 @@ def first_bad_pair(log: list[tuple[Any, bool, float]]) -> tuple[int, Any, float]
     return None
 
 
-def expand(
+def expand_states(
     tape: Tape,
     successors: Callable[[Any], Any],
     key: Callable[[Any], Hashable] | None,
@@ -409,15 +409,18 @@ class Core:
     sort_segments: Callable[[Any, Any, Any, Any], int]
 
 
-python_core = Core("python", Tape, expand, verify, sort_segments)
+python_core = Core("python", Tape, expand_states, verify, sort_segments)
 
 try:  # the compiled loops (setup.py); without them the same results come from Python
-    from lts import _explore
+    from lts._explore import Tape as CompiledTape
+    from lts._explore import expand as compiled_expand
+    from lts._explore import sort_segments as compiled_sort_segments
+    from lts._explore import verify as compiled_verify
 except ImportError:  # pragma: no cover - an install without a C compiler
     compiled_core: Core | None = None
 else:
     compiled_core = Core(
-        "compiled", _explore.Tape, _explore.expand, _explore.verify, _explore.sort_segments
+        "compiled", CompiledTape, compiled_expand, compiled_verify, compiled_sort_segments
     )
 
 
@@ -606,7 +609,7 @@ def to_graph(rec: Recording) -> nx.MultiDiGraph:
 # --------------------------------------------------------------------------- progress
 
 
-class Progress:
+class ProgressBar:
     """A tqdm bar of an exploration: on a terminal only, and only once it is large.
 
     It shows the states seen, the transitions, the breadth-first level and
@@ -832,14 +835,14 @@ def initial(
 # --------------------------------------------------------------------------- the search
 
 
-def search(
+def search_states(
     starts: list[Any],
     successors: Callable[[Any], Any],
     key: Callable[[Any], Hashable] | None,
     *,
     max_states: int | None,
     max_depth: int | None,
-    progress: Progress,
+    progress: ProgressBar,
     core: Core | None = None,
     chunk: int = 1024,
 ) -> Recording:

@@ -22,8 +22,15 @@ import networkx as nx
 import numpy as np
 import numpy.typing as npt
 
-from lts import _search
 from lts._codes import CodeSet
+from lts._search import (
+    ProgressBar,
+    compiled_core,
+    python_core,
+    search_states,
+    to_compiled,
+    to_graph,
+)
 from lts._validate import require_hashable
 from lts.compiled import CompiledLTS
 from lts.errors import LtsError, LtsTypeError
@@ -283,11 +290,11 @@ def explore(
     if key is None:
         for x in starts:
             require_hashable(x, "initial state")
-    bar = _search.Progress(progress, max_states, after=PROGRESS_AFTER)
+    bar = ProgressBar(progress, max_states, after=PROGRESS_AFTER)
     with _Paused():
         try:
             if scheduler is None and (workers is None or workers == 1):
-                rec = _search.search(
+                rec = search_states(
                     starts,
                     successors,
                     key,
@@ -297,9 +304,9 @@ def explore(
                     chunk=_PROGRESS_EVERY,
                 )
             else:
-                from lts import _parallel
+                from lts._parallel import explore_partitioned
 
-                rec = _parallel.explore(
+                rec = explore_partitioned(
                     starts,
                     successors,
                     key,
@@ -309,8 +316,8 @@ def explore(
                     scheduler=scheduler,
                     progress=bar,
                 )
-            core = _search.compiled_core or _search.python_core
-            return _search.to_compiled(rec, core) if compiled else _search.to_graph(rec)
+            core = compiled_core or python_core
+            return to_compiled(rec, core) if compiled else to_graph(rec)
         finally:
             bar.close()
 
@@ -422,7 +429,7 @@ def explore_arrays(
     >>> list(D.states), D.graph["frontier"]
     ([0, 1, 2], CodeSet({2}, n=1))
     """
-    from lts import _codes
+    from lts._codes import initial_codes, search_codes
 
     if not callable(successors):
         raise LtsTypeError(f"successors={successors!r} must be a callable: codes -> arrays")
@@ -436,10 +443,10 @@ def explore_arrays(
             )
         for a in actions:
             require_hashable(a, "action")
-    starts = _codes.initial_codes(initial)
-    bar = _search.Progress(progress, max_states, after=PROGRESS_AFTER)
+    starts = initial_codes(initial)
+    bar = ProgressBar(progress, max_states, after=PROGRESS_AFTER)
     try:
-        return _codes.search(
+        return search_codes(
             starts,
             successors,
             max_states=max_states,

@@ -73,13 +73,13 @@ class TestEqualsExplore:
         _, table, initial = system
         if options.get("max_states", 99) < len(set(initial)):
             options = {**options, "max_states": len(set(initial))}
-        C = _codes.search(
+        C = _codes.search_codes(
             _codes.initial_codes(initial),
             vectorised(table, by_action=by_action),
             max_states=options.get("max_states"),
             max_depth=options.get("max_depth"),
             actions=None,
-            progress=_search.Progress(False, None, after=0),
+            progress=_search.ProgressBar(False, None, after=0),
             table={"slots": _codes.SlotTable, "runs": _codes.RunsTable}[table_kind](),
         )
         D = lts.explore(

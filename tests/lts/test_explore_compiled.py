@@ -59,13 +59,13 @@ class TestEqualsTheGraphResult:
     ) -> None:
         worlds = []
         for core in (_search.python_core, _search.compiled_core or _search.python_core):
-            rec = _search.search(
+            rec = _search.search_states(
                 [0],
                 table.__getitem__,
                 None,
                 max_states=options.get("max_states"),
                 max_depth=options.get("max_depth"),
-                progress=_search.Progress(False, None, after=0),
+                progress=_search.ProgressBar(False, None, after=0),
                 core=core,
                 chunk=2,
             )

@@ -41,7 +41,7 @@ def in_process(
     initial: Any, successors: Any, parts: int, *, compiled: bool = False, **options: Any
 ) -> Any:
     """The partitioned search with ``parts`` partitions in this process."""
-    rec = _parallel.explore(
+    rec = _parallel.explore_partitioned(
         initial if isinstance(initial, list) else [initial],
         successors,
         options.pop("key", None),
@@ -49,7 +49,7 @@ def in_process(
         max_depth=options.get("max_depth"),
         workers=parts,
         scheduler=None,
-        progress=_search.Progress(False, None, after=0),
+        progress=_search.ProgressBar(False, None, after=0),
         transport=lambda payload: _parallel.InProcess(parts, payload),
     )
     core = _search.compiled_core or _search.python_core
