@@ -25,10 +25,10 @@ Systems:
   explored from the solved board up to ``max_states=2**24`` (about 2.9
   transitions per state; the bound cuts the search in its 22nd level, so
   the frontier is most of the world).
-* ``puzzle50`` — the 3×3 sliding puzzle (181 440 states) whose successor
-  function (written on tuples, as a user would) also does about 50 µs of
-  computation (a calibrated loop), serial against two workers; ``--quick``
-  takes the 2×4 puzzle (20 160 states).
+* ``puzzle50`` — the 3×3 and 2×5 sliding puzzles (181 440 and 1 814 400
+  states) whose successor function (written on tuples, as a user would)
+  also does about 50 µs of computation (a calibrated loop), serial against
+  two workers; ``--quick`` takes the 2×4 puzzle (20 160 states).
 
 Every measurement runs in a fresh subprocess (``--child``), so peaks of
 memory do not mix: it prints wall and CPU time, states per second and bytes
@@ -38,7 +38,7 @@ Ratios are against ``hand`` on the same system (wall time), or against the
 serial ``compiled`` run for ``puzzle50``. Timings on a shared machine move
 with its load: the load average is printed at the start and the end.
 
-Run: ``python benchmarks/bench_explore.py`` (about ten minutes on two cores;
+Run: ``python benchmarks/bench_explore.py`` (about ten minutes on a quiet 2-core machine;
 ``--quick`` for 10⁵ and 10⁶ transitions, 2**20 states and the 2×4 puzzle, in
 about two; ``--only SYSTEM`` for one system).
 """
@@ -232,7 +232,7 @@ def measure(mode: str, system: str, size: int, extra: dict[str, Any]) -> dict[st
     elif system == "puzzle15":
         initial, vectorised, actions = PUZZLE15_GOAL, Puzzle15(), ["up", "down", "left", "right"]
     elif system == "puzzle50":
-        cols = 3 if size == 9 else 4
+        cols = extra["cols"]
         initial = (*range(1, size), 0)
         successors = Slow(puzzle_successors(cols), extra["iterations"])
     else:
