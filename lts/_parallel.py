@@ -29,6 +29,7 @@ import sys
 import threading
 import time
 import uuid
+from array import array
 from collections.abc import Callable, Hashable
 from typing import Any
 
@@ -487,8 +488,9 @@ def _search_levels(
         owner_list.append(w)
         seeds[w].append((g, k, k if reps0 is None else reps0[g]))
     T.call("seed", [(s,) for s in seeds])
-    parent: list[int] = [-1] * n0
-    owner: list[int] = owner_list
+    # Per state, 8 + 2 bytes: who discovered it (for traces) and who owns it.
+    parent = array("q", [-1] * n0)
+    owner = array("h", owner_list)
     total, level_lo, depth = n0, 0, 0
     expanded = n0
     numbering: list[Any] = [None] * parts
@@ -523,8 +525,8 @@ def _search_levels(
         kept = new if cut is None else int(np.searchsorted(disc_sorted, cut))
         gids = np.full(new, -2, dtype=np.int64)
         gids[order[:kept]] = total + np.arange(kept, dtype=np.int64)
-        parent.extend(disc_sorted[:kept].tolist())
-        owner.extend(part_of[order[:kept]].tolist())
+        parent.frombytes(disc_sorted[:kept].astype(np.int64).tobytes())
+        owner.frombytes(part_of[order[:kept]].astype(np.int16).tobytes())
         numbering = np.split(gids, np.cumsum(sizes)[:-1]) if parts > 1 else [gids]
         level_lo, total = total, total + kept
         counts["states"] = total
@@ -551,7 +553,7 @@ def _search_levels(
     return _recording(T.call("collect", [() for _ in range(parts)]), total, expanded, n0)
 
 
-def _trace(T: Transport, g: int, parent: list[int], owner: list[int], n0: int) -> Path:
+def _trace(T: Transport, g: int, parent: Any, owner: Any, n0: int) -> Path:
     """A shortest action sequence to state ``g``: its discoverers, back to the start."""
     chain = []
     while g >= n0:
@@ -571,8 +573,8 @@ def _worker_error(
     T: Transport,
     status: tuple[Any, ...],
     g: int,
-    parent: list[int],
-    owner: list[int],
+    parent: Any,
+    owner: Any,
     n0: int,
     labels0: list[Hashable],
     reps0: list[Any] | None,

@@ -44,6 +44,8 @@ _PROGRESS_EVERY = 1024
 
 #: The value of ``scheduler`` that starts a Dask ``LocalCluster`` for the call.
 LOCAL_CLUSTER = "local-cluster"
+#: The most partitions of a parallel search (their numbers are int16).
+MAX_WORKERS = 2**15 - 1
 
 
 def _check_bound(name: str, value: Any, *, least: int) -> int | None:
@@ -279,6 +281,8 @@ def explore(
     max_states = _check_bound("max_states", max_states, least=0)
     max_depth = _check_bound("max_depth", max_depth, least=0)
     workers = _check_bound("workers", workers, least=1)
+    if workers is not None and workers > MAX_WORKERS:
+        raise LtsError(f"workers={workers} is more than the {MAX_WORKERS} partitions supported")
     progress = _check_flag("progress", progress, optional=True)
     compiled = _check_flag("compiled", compiled)
     if not (scheduler is None or isinstance(scheduler, str) or hasattr(scheduler, "submit")):
