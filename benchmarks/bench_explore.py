@@ -355,17 +355,19 @@ def main() -> None:
     if args.only in (None, "puzzle50"):
         iterations = calibrate()
         cost = min(_time(lambda: busy(iterations)) for _ in range(50))
-        size = 8 if quick else 9
         print(f"\npuzzle50: {iterations} iterations of busy work, {cost * 1e6:.0f} µs here")
-        rows = [
-            run_child(m, "puzzle50", size, {"iterations": iterations})
-            for m in ("compiled", "workers", "cluster")
-        ]
-        report(
-            "sliding puzzle with a 50 µs successor function, serial against 2 workers",
-            rows,
-            "compiled",
-        )
+        for rows_, cols in ((2, 4),) if quick else ((3, 3), (2, 5)):
+            extra = {"iterations": iterations, "cols": cols}
+            rows = [
+                run_child(m, "puzzle50", rows_ * cols, extra)
+                for m in ("compiled", "workers", "cluster")
+            ]
+            report(
+                f"{rows_}x{cols} sliding puzzle with a 50 µs successor function, serial "
+                "against 2 workers",
+                rows,
+                "compiled",
+            )
     print(f"\nload average at the end: {load()}")
 
 
