@@ -1199,6 +1199,28 @@ typedef struct {
     int32_t act, dst;
 } pair32;
 
+/* Scratch memory of intern_codes, kept from one batch to the next: allocated
+ * afresh, megabytes of it would be new pages (zero-filled by the kernel) at
+ * every batch. The GIL is held throughout, so one set serves every caller. */
+static void *scratch[6];
+static size_t scratch_size[6];
+
+static void *scratch_get(int which, size_t size)
+{
+    if (size == 0)
+        size = 1;
+    if (scratch_size[which] < size) {
+        void *p = PyMem_RawRealloc(scratch[which], size);
+        if (p == NULL) {
+            PyErr_NoMemory();
+            return NULL;
+        }
+        scratch[which] = p;
+        scratch_size[which] = size;
+    }
+    return scratch[which];
+}
+
 static PyObject *intern_codes(PyObject *Py_UNUSED(module), PyObject *args)
 {
     PyObject *otable, *ocodes, *oindex, *oaction, *onxt, *osrc, *oact, *odst, *optr;
@@ -1256,30 +1278,25 @@ static PyObject *intern_codes(PyObject *Py_UNUSED(module), PyObject *args)
             sorted = 0;
     }
     /* The candidates grouped by source, stably (a counting sort), with their hashes. */
-    offsets = PyMem_Calloc((size_t)b + 1, sizeof(Py_ssize_t));
-    cs = PyMem_Malloc((size_t)(k ? k : 1) * sizeof(int64_t));
-    hs = PyMem_Malloc((size_t)(k ? k : 1) * sizeof(uint64_t));
-    as = PyMem_Malloc((size_t)(k ? k : 1) * sizeof(int32_t));
-    if (offsets == NULL || cs == NULL || hs == NULL || as == NULL) {
-        PyErr_NoMemory();
+    offsets = scratch_get(0, ((size_t)b + 1) * sizeof(Py_ssize_t));
+    cs = scratch_get(1, (size_t)k * sizeof(int64_t));
+    hs = scratch_get(2, (size_t)k * sizeof(uint64_t));
+    as = scratch_get(3, (size_t)k * sizeof(int32_t));
+    if (offsets == NULL || cs == NULL || hs == NULL || as == NULL)
         goto done;
-    }
+    memset(offsets, 0, ((size_t)b + 1) * sizeof(Py_ssize_t));
     for (Py_ssize_t p = 0; p < k; p++)
         offsets[index[p] + 1]++;
     for (Py_ssize_t s = 0; s < b; s++)
         offsets[s + 1] += offsets[s];
     if (!sorted) {
-        order = PyMem_Malloc((size_t)(k ? k : 1) * sizeof(int32_t));
-        Py_ssize_t *fill = PyMem_Malloc((size_t)(b ? b : 1) * sizeof(Py_ssize_t));
-        if (order == NULL || fill == NULL) {
-            PyMem_Free(fill);
-            PyErr_NoMemory();
+        order = scratch_get(4, (size_t)k * sizeof(int32_t));
+        Py_ssize_t *fill = scratch_get(5, (size_t)b * sizeof(Py_ssize_t));
+        if (order == NULL || fill == NULL)
             goto done;
-        }
         memcpy(fill, offsets, (size_t)b * sizeof(Py_ssize_t));
         for (Py_ssize_t p = 0; p < k; p++)
             order[fill[index[p]]++] = (int32_t)p;
-        PyMem_Free(fill);
     }
     /* In source order, with their hashes: the loop below then reads sequentially. */
     for (Py_ssize_t t = 0; t < k; t++) {
@@ -1377,12 +1394,7 @@ finished:
 done:
     for (int g = 0; g < got; g++)
         PyBuffer_Release(&B[g]);
-    PyMem_Free(offsets);
-    PyMem_Free(order);
     PyMem_Free(seg);
-    PyMem_Free(cs);
-    PyMem_Free(hs);
-    PyMem_Free(as);
     return result;
 }
 
