@@ -275,8 +275,15 @@ def measure(mode: str, system: str, size: int, extra: dict[str, Any]) -> dict[st
         "transitions": transitions,
         "peak": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
         "children_peak": resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024,
+        "children_cpu": _children_cpu(),
         **{k: v for k, v in extra.items() if k == "max_states"},
     }
+
+
+def _children_cpu() -> float:
+    """CPU seconds of this process's ended children (the worker processes)."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def run_child(mode: str, system: str, size: int, extra: dict[str, Any]) -> dict[str, Any]:
@@ -308,7 +315,7 @@ def report(title: str, rows: list[dict[str, Any]], base: str) -> None:
         ratio = f"{r['wall'] / ref['wall']:.2f}x" if ref is not None else ""
         peak = r["peak"] / r["states"]
         extra = (
-            f"  (workers' peak {r['children_peak'] / 2**20:.0f} MB)"
+            f"  (workers: peak {r['children_peak'] / 2**20:.0f} MB, {r['children_cpu']:.2f} CPU s)"
             if r["mode"] in ("workers", "cluster")
             else ""
         )
