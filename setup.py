@@ -3,8 +3,9 @@
 ``lts._adjacency`` (a C extension, the Python headers and a C compiler
 needed) speeds up ``lts.compile`` on networkx worlds and the dictionaries of
 ``reversibility.classify``; ``lts._autparse`` parses the transition lines of
-``.aut`` files for ``lts.read_aut``; ``reversibility._ec`` finds the maximal
-end components that strong-cyclic classification and the probability
+``.aut`` files for ``lts.read_aut``; ``lts._explore`` holds the inner loops of
+``lts.explore`` and ``lts.explore_arrays``; ``reversibility._ec`` finds the
+maximal end components that strong-cyclic classification and the probability
 solvers decompose a world into. Each is optional: where one cannot be built
 the install still succeeds and the same results come from its pure-Python
 (or numpy) twin, slower.
@@ -17,5 +18,6 @@ setup(
         Extension("lts._adjacency", sources=["lts/_adjacency.c"], optional=True),
         Extension("lts._autparse", sources=["lts/_autparse.c"], optional=True),
         Extension("reversibility._ec", sources=["reversibility/_ec.c"], optional=True),
+        Extension("lts._explore", sources=["lts/_explore.c"], optional=True),
     ]
 )
