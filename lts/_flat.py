@@ -9,6 +9,7 @@ labels, sorted transition arrays and probabilities alike, and
 
 from __future__ import annotations
 
+import contextlib
 import io
 import os
 import zlib
@@ -18,6 +19,7 @@ from typing import Any, NamedTuple, cast
 import numpy as np
 import numpy.typing as npt
 
+from lts._files import TEMPORARY_SUFFIX, sync_folder
 from lts.compiled import CompiledLTS, IntegerStates, compile
 from lts.core import check_world
 from lts.errors import LtsError, LtsTypeError
@@ -67,7 +69,7 @@ class TextOut:
         if isinstance(target, str | os.PathLike):
             self.path = os.fspath(target)
             # Closed by close(): the file outlives this constructor.
-            self.f: Any = open(self.path + ".tmp", "w", encoding="utf-8", newline="\n")  # noqa: SIM115
+            self.f: Any = open(self.path + TEMPORARY_SUFFIX, "w", encoding="utf-8", newline="\n")  # noqa: SIM115
             self.binary = False
         else:
             self.f = target
@@ -84,11 +86,22 @@ class TextOut:
     def close(self, ok: bool) -> None:
         if self.path is None:
             return
-        self.f.close()
-        if ok:
-            os.replace(self.path + ".tmp", self.path)
-        else:
-            os.unlink(self.path + ".tmp")
+        tmp = self.path + TEMPORARY_SUFFIX
+        if not ok:
+            self.f.close()
+            os.unlink(tmp)
+            return
+        try:  # as lts._files.replacing: synced before the rename, the folder after
+            self.f.flush()
+            os.fsync(self.f.fileno())
+            self.f.close()
+            os.replace(tmp, self.path)
+        except BaseException:
+            self.f.close()
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+            raise
+        sync_folder(os.path.dirname(os.path.abspath(self.path)))
 
 
 def flatten(G: Any) -> Flat:

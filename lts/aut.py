@@ -64,6 +64,7 @@ import numpy.typing as npt
 from lts._autgrammar import HEADER_LIMIT, LINE_LIMIT, MAX_STATES, Header, Parsed
 from lts._autstream import Digest, stream
 from lts._codec import decode, decode_all, encode, encode_all
+from lts._files import write_file
 from lts._flat import TextOut, flatten, initial_indices, is_range, label_texts, numbering
 from lts._validate import require_count, require_path
 from lts.compiled import CompiledLTS, IntegerStates
@@ -540,10 +541,7 @@ def _quote(label: str) -> str:
 
 
 def _write_json(path: Any, doc: Any) -> None:
-    tmp = os.fspath(path) + ".tmp"
-    with open(tmp, "w", encoding="utf-8") as f:
-        json.dump(doc, f, allow_nan=False, separators=(",", ":"))
-    os.replace(tmp, path)
+    write_file(path, json.dumps(doc, allow_nan=False, separators=(",", ":")))
 
 
 def write_aut(

@@ -31,6 +31,7 @@ from typing import Any
 import networkx as nx
 import numpy as np
 
+from lts._files import write_file
 from lts._flat import (
     TextOut,
     distributions,
@@ -259,10 +260,7 @@ def write_prism(
 
 
 def _write(path: str, text: str) -> None:
-    tmp = path + ".tmp"
-    with open(tmp, "w", encoding="utf-8", newline="\n") as f:
-        f.write(text)
-    os.replace(tmp, path)
+    write_file(path, text)  # whole or not at all: a temporary file, synced, replaced
 
 
 # --------------------------------------------------------------------------

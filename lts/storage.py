@@ -18,19 +18,21 @@ different world.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
 import tempfile
 import zlib
-from collections.abc import Hashable, Sequence
-from typing import Any, NamedTuple
+from collections.abc import Hashable, Iterator, Sequence
+from typing import IO, Any, NamedTuple
 
 import networkx as nx
 import numpy as np
 import numpy.typing as npt
 
 from lts._codec import decode, decode_all, encode, encode_all
+from lts._files import sync_folder
 from lts._validate import require_path
 from lts.compiled import CompiledLTS, IntegerStates, compile
 from lts.core import check_world
@@ -79,7 +81,8 @@ def _write_array(folder: str, name: str, arr: npt.NDArray[Any]) -> dict[str, Any
     dtype = np.dtype(_ARRAYS[name][0])
     arr = np.ascontiguousarray(arr, dtype=dtype)
     file = f"{name}.npy"
-    np.save(os.path.join(folder, file), arr, allow_pickle=False)
+    with _synced(os.path.join(folder, file)) as f:
+        np.save(f, arr, allow_pickle=False)
     size = os.path.getsize(os.path.join(folder, file))
     return {
         "file": file,
@@ -136,8 +139,11 @@ def save(C: CompiledLTS | nx.MultiDiGraph, path: str | os.PathLike[str]) -> None
     (``float64``, when the world has ``prob``), and the state labels:
     nothing for ``0..n-1``, ``states.npy`` (``int64``) for other integer
     labels, ``states.json`` (encoded labels, with its size and CRC-32)
-    otherwise. It is written under a temporary name and renamed, so a
-    reader never sees half a world. ``O(m + n)``: one pass over each array.
+    otherwise. It is written under a temporary name, each file synced,
+    and renamed, so a reader never sees half a world. Replacing a saved
+    world takes two renames (a folder cannot be renamed over another): a
+    kill between them leaves the old world in a ``.replaced-*`` folder
+    beside ``path``. ``O(m + n)``: one pass over each array.
 
     Examples
     --------
@@ -192,7 +198,7 @@ def save(C: CompiledLTS | nx.MultiDiGraph, path: str | os.PathLike[str]) -> None
         if codes is not None:
             arrays["states"] = _write_array(tmp, "states", codes)
         if states_doc is not None:
-            with open(os.path.join(tmp, _STATES_JSON), "wb") as f:
+            with _synced(os.path.join(tmp, _STATES_JSON)) as f:
                 f.write(states_doc)
             states_kind["bytes"] = len(states_doc)
             states_kind["crc32"] = zlib.crc32(states_doc)
@@ -208,8 +214,9 @@ def save(C: CompiledLTS | nx.MultiDiGraph, path: str | os.PathLike[str]) -> None
             "graph": graph,
             "arrays": arrays,
         }
-        with open(os.path.join(tmp, _META), "w", encoding="utf-8") as f:
-            json.dump(meta, f, allow_nan=False, indent=1)
+        with _synced(os.path.join(tmp, _META)) as f:
+            f.write(json.dumps(meta, allow_nan=False, indent=1).encode("utf-8"))
+        sync_folder(tmp)  # every file on the disk before the folder takes the world's name
         if os.path.exists(target):
             old = tempfile.mkdtemp(prefix=".replaced-", dir=parent)
             os.rename(target, os.path.join(old, "world"))
@@ -220,6 +227,16 @@ def save(C: CompiledLTS | nx.MultiDiGraph, path: str | os.PathLike[str]) -> None
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+    sync_folder(parent)
+
+
+@contextlib.contextmanager
+def _synced(path: str) -> Iterator[IO[bytes]]:
+    """A new file for writing bytes, flushed and synced when the block ends."""
+    with open(path, "wb") as f:
+        yield f
+        f.flush()
+        os.fsync(f.fileno())
 
 
 # --------------------------------------------------------------------------

@@ -19,6 +19,7 @@ from typing import Any
 import networkx as nx
 
 import lts
+from lts._files import save_figure, write_file
 from lts._validate import require_count, require_path
 from reversibility.checking import CheckReport, check
 
@@ -188,7 +189,7 @@ def write_dot(
     """
     lts.check_world(G)
     require_path(path)
-    FilePath(path).write_text(to_dot(G, report=report, witness=witness), encoding="utf-8")
+    write_file(path, to_dot(G, report=report, witness=witness))
 
 
 def draw_png(
@@ -290,4 +291,4 @@ def draw_png(
         font_size=6,
         connectionstyle="arc3,rad=0.1",
     )
-    fig.savefig(path, format="png", bbox_inches="tight")
+    save_figure(fig, path, format="png", bbox_inches="tight")

@@ -29,6 +29,7 @@ __all__ = ["register"]
 def _run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
+    from lts._files import write_file
     from robot.errors import RobotError
     from robot.evaluation import accuracy_at, score_rows
     from robot.logs import LogWriter
@@ -86,7 +87,7 @@ def _run(args: argparse.Namespace) -> int:
         "eps": args.eps,
         "robot": args.robot,
     }
-    log_path.with_suffix(".json").write_text(json.dumps(meta, indent=2) + "\n")
+    write_file(log_path.with_suffix(".json"), json.dumps(meta, indent=2) + "\n")
     print(f"{len(run.rows)} actions on {where}: {run.stalls} stalls; log {log_path}")
     for learner in ("reversibility", "q"):
         scores = score_rows(run.rows, learner=learner)

@@ -208,3 +208,85 @@ def test_the_folder_is_synced_after_a_replace(
     monkeypatch.setattr(files, "sync_folder", lambda folder: synced.append(os.fspath(folder)))
     write_file(tmp_path / "a", "x")
     assert synced == [str(tmp_path)]
+
+
+# --------------------------------------------------------------------------- every writer
+
+PACKAGES = ("lts", "reversibility", "refinement", "robot", "reversibility_cli")
+#: The calls that write or rename files outside :mod:`lts._files`, each with its reason.
+WRITERS_ELSEWHERE = {
+    # A temporary file, flushed, synced and os.replace'd in TextOut.close (the
+    # text is streamed, so it cannot be one write_file call).
+    ("lts/_flat.py", "open"): "streams to path.tmp, synced and replaced in close()",
+    ("lts/_flat.py", "os.replace"): "TextOut.close: after flush and fsync",
+    # A folder cannot be replaced by os.replace: synced files in a temporary
+    # folder, then renamed (see lts.save's Notes).
+    ("lts/storage.py", "open"): "_synced: new files of the temporary folder, fsynced",
+    ("lts/storage.py", "np.save"): "into a file _synced opened",
+    ("lts/storage.py", "os.rename"): "the synced temporary folder takes the world's name",
+    # Appended a row at a time, unbuffered, by the run that owns it; a last
+    # row cut short by a kill is reported when read (robot.logs.iter_log).
+    ("robot/logs.py", "open"): "LogWriter: a run's log, appended row by row",
+}
+
+
+WRITING_METHODS = ("write_text", "write_bytes", "savefig", "to_csv", "tofile", "dump")
+WRITING_FUNCTIONS = ("np.save", "np.savez", "os.replace", "os.rename", "shutil.move")
+
+
+def _writers(path: Path) -> list[str]:
+    """The calls of a module that write or rename files, by name."""
+    import ast
+
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if not isinstance(node, ast.Call):
+            continue
+        func = node.func
+        name = ast.unparse(func)
+        attr = func.attr if isinstance(func, ast.Attribute) else name
+        if attr in WRITING_METHODS or name in WRITING_FUNCTIONS:
+            found.append(name)
+        elif attr == "open":
+            modes = [a for a in node.args if isinstance(a, ast.Constant)]
+            modes += [k.value for k in node.keywords if k.arg == "mode"]
+            texts = [m.value for m in modes if isinstance(m, ast.Constant)]
+            if any(isinstance(m, str) and set(m) & set("wax+") for m in texts):
+                found.append("open")
+    return found
+
+
+def test_every_file_the_library_writes_goes_through_lts_files() -> None:
+    """Item 1: files are replaced whole (a temporary file, synced, os.replace)."""
+    repo = Path(__file__).resolve().parents[2]
+    seen = set()
+    problems = []
+    for package in PACKAGES:
+        for path in sorted((repo / package).rglob("*.py")):
+            rel = path.relative_to(repo).as_posix()
+            if rel == "lts/_files.py":
+                continue
+            for call in _writers(path):
+                if (rel, call) in WRITERS_ELSEWHERE:
+                    seen.add((rel, call))
+                else:
+                    problems.append(f"{rel}: {call}(...) writes a file; use lts._files")
+    assert problems == []
+    assert seen == set(WRITERS_ELSEWHERE), "an exemption that is no longer needed"
+
+
+def test_the_scan_sees_the_writers(tmp_path: Path) -> None:
+    path = tmp_path / "m.py"
+    path.write_text(
+        "from pathlib import Path\n"
+        "def f(p, fig, q):\n"
+        "    '''>>> open(p, 'w')'''\n"
+        "    Path(p).write_text('x')\n"
+        "    fig.savefig(p)\n"
+        "    open(p, 'a').write('x')\n"
+        "    q.open(mode='w')\n"
+        "    open(p).read()\n"
+        "    os.replace(p, q)\n"
+    )
+    found = sorted(_writers(path))
+    assert found == ["Path(p).write_text", "fig.savefig", "open", "open", "os.replace"]
