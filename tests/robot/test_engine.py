@@ -16,12 +16,14 @@ import sys
 import textwrap
 import time
 from pathlib import Path
+from typing import Any
 
 import pytest
 
 from robot.engine import Progress, execute
 from robot.errors import EngineError
 from robot.reproduce import Plan, reproduce
+from tests.support import require
 
 pytestmark = pytest.mark.skipif(
     not sys.platform.startswith("linux"), reason="reads the process table from /proc"
@@ -267,3 +269,59 @@ class TestEngine:
             f"job: {k}/3 runs done" for k in (1, 2, 3)
         ]
         assert lines[1].startswith("job: 2/3 runs done (b; ")
+
+
+class TestInterruptOnALocalCluster:
+    """Item 13: Ctrl-C on ``--scheduler local-cluster`` exits 130 with one line, no Dask noise."""
+
+    def interrupt(
+        self, command: list[str], results: Path, n: int, *, group: bool, **kwargs: Any
+    ) -> str:
+        process = start(command, **kwargs)
+        try:
+            wait_for_lines(results, n, process)
+            if group:  # as Ctrl-C on a terminal: every process of the group, workers too
+                os.killpg(process.pid, signal.SIGINT)
+            else:  # the parent alone, as `kill -INT` does
+                os.kill(process.pid, signal.SIGINT)
+            _, err = process.communicate(timeout=90)
+            assert wait_until_gone(process.pid) == []
+        finally:
+            cleanup(process)
+        assert process.returncode == 130, err.decode()
+        return err.decode()
+
+    @pytest.mark.parametrize("group", [True, False], ids=["ctrl-c", "kill-int"])
+    def test_sweep(self, tmp_path: Path, group: bool) -> None:
+        require("distributed", reason="the cluster extra")
+        (tmp_path / "hygiene_probe.py").write_text(PROBE)
+        config = tmp_path / "sweep.toml"
+        config.write_text(
+            '[sweep]\nseeds = 3\nmetrics = ["m"]\nout = "out"\nrun = "hygiene_probe:slow"\n'
+            "[grid]\nd = [1, 2, 3, 4]\n"
+        )
+        env = {
+            "PYTHONPATH": os.pathsep.join([str(tmp_path), os.environ.get("PYTHONPATH", "")]),
+            "PROBE_MARKER": str(tmp_path / "marker.txt"),
+            "PROBE_SLEEP": "1",
+        }
+        command = [sys.executable, "-m", "reversibility_cli", "sweep", str(config), "--no-plot"]
+        command += ["--no-progress", "--scheduler", "local-cluster", "--workers", "2"]
+        results = tmp_path / "out" / "results.csv"
+        err = self.interrupt(command, results, 2, group=group, env=env, cwd=tmp_path)
+        lines = [line for line in err.splitlines() if line.strip()]
+        assert len(lines) == 1, err
+        assert lines[0].startswith("reversibility sweep: interrupted"), err
+
+    def test_reproduce(self, tmp_path: Path) -> None:
+        require("distributed", reason="the cluster extra")
+        out = tmp_path / "out"
+        script = REPRODUCE.replace('"--jobs", "2"', '"--jobs", "2", "--no-progress", '
+                                   '"--scheduler", "local-cluster"')  # fmt: skip
+        assert "local-cluster" in script
+        command = [sys.executable, "-c", script, str(out)]
+        err = self.interrupt(command, out / "runs.jsonl", 1, group=True)
+        lines = [line for line in err.splitlines() if line.strip()]
+        assert len(lines) == 1, err
+        assert lines[0].startswith("reversibility reproduce: interrupted"), err
+        assert "run the same command again to resume" in lines[0]
