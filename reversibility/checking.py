@@ -313,17 +313,17 @@ class CheckReport:
         return self._codes
 
     @property
-    def reversible(self) -> tuple[tuple[Any, Any], ...]:
+    def reversible(self) -> list[tuple[Any, Any]]:
         """The reversible pairs, in breadth-first order of their states."""
         return self._pairs_with(REVERSIBLE)
 
     @property
-    def irreversible(self) -> tuple[tuple[Any, Any], ...]:
+    def irreversible(self) -> list[tuple[Any, Any]]:
         """The irreversible pairs, in breadth-first order of their states."""
         return self._pairs_with(IRREVERSIBLE)
 
     @property
-    def unknown(self) -> tuple[tuple[Any, Any], ...]:
+    def unknown(self) -> list[tuple[Any, Any]]:
         """The pairs whose answer depends on the frontier, in breadth-first order."""
         return self._pairs_with(UNKNOWN)
 
@@ -364,11 +364,12 @@ class CheckReport:
             )
         )
 
-    def _pairs_with(self, code: int) -> tuple[tuple[Any, Any], ...]:
+    def _pairs_with(self, code: int) -> list[tuple[Any, Any]]:
+        # SPEC: lists of (s, a). A new list each time, so the report stays as it was.
         built = self._built.get(code)
         if built is None:
             built = self._built[code] = self._labels(self._ordered(code))
-        return built
+        return list(built)
 
     def _count(self, code: int) -> int:
         return int(np.count_nonzero(self._codes == code))
@@ -733,7 +734,7 @@ def check(
     Returns
     -------
     CheckReport
-        ``report.reversible``, ``.irreversible``, ``.unknown`` (tuples of
+        ``report.reversible``, ``.irreversible``, ``.unknown`` (lists of
         pairs), ``report.witness(s, a)``, ``report.definition``;
         ``bool(report)`` is true iff nothing reachable is irreversible.
 
@@ -821,7 +822,7 @@ def check(
     >>> from lts.examples import door
     >>> report = rv.check(door())
     >>> report.irreversible, bool(report)
-    ((('closed', 'break'),), False)
+    ([('closed', 'break')], False)
     >>> print(report)
     3 states, 3 transitions, 3 enabled pairs; 2 reversible, 1 irreversible (strong pairs, \
 strong holding, reverses=actions)
@@ -834,12 +835,12 @@ strong holding, reverses=actions)
     >>> G = lts.explore(0, lambda x: [("inc", (x + 1) % 5), ("reset", 0)], max_depth=2)
     >>> r = rv.check(G, reverses="sequences", hold="weak")
     >>> r.reversible, r.irreversible, r.unknown
-    (((0, 'inc'), (0, 'reset'), (1, 'reset')), (), ((1, 'inc'),))
+    ([(0, 'inc'), (0, 'reset'), (1, 'reset')], [], [(1, 'inc')])
 
     A compiled world gives the same report:
 
     >>> rv.check(lts.compile(G), reverses="sequences", hold="weak").unknown
-    ((1, 'inc'),)
+    [(1, 'inc')]
     """
     W = _world(G)
     kind, d = define(

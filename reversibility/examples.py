@@ -345,7 +345,7 @@ def lava_grid(
     22
     >>> report = rv.check(G, reverses="sequences", hold="weak")
     >>> report.irreversible
-    ((((1, 2), 0, False), 'forward'), (((2, 3), 3, False), 'forward'))
+    [(((1, 2), 0, False), 'forward'), (((2, 3), 3, False), 'forward')]
     """
     env = LavaGrid(layout)
 

@@ -50,9 +50,9 @@ def bfs_distance(G: nx.MultiDiGraph, starts: Any, s: Any) -> int:
 class TestVerdicts:
     def test_door(self) -> None:
         report = rv.check(door())
-        assert report.irreversible == (("closed", "break"),)
+        assert report.irreversible == [("closed", "break")]
         assert sorted(report.reversible) == [("closed", "open"), ("open", "close")]
-        assert report.unknown == ()
+        assert report.unknown == []
         assert not report
         assert report.witness("closed", "break") == lts.Path(["break"])
 
@@ -66,7 +66,7 @@ class TestVerdicts:
 
     def test_only_pairs_reachable_from_the_initial_states(self) -> None:
         report = rv.check(door(), initial="broken")
-        assert report.reversible == report.irreversible == report.unknown == ()
+        assert report.reversible == report.irreversible == report.unknown == []
         assert report
         assert rv.check(door(), initial="open").witness("closed", "break") == lts.Path(
             ["close", "break"]
@@ -89,7 +89,7 @@ class TestVerdicts:
     def test_a_model_as_reverses(self) -> None:
         model = rv.ReversibilityModel(rules=[rv.Rule("open", "close", None)])
         report = rv.check(door(), reverses=model)
-        assert report.reversible == (("closed", "open"),)
+        assert report.reversible == [("closed", "open")]
         assert set(report.irreversible) == {("closed", "break"), ("open", "close")}
 
     def test_str_and_bool(self) -> None:
@@ -202,7 +202,7 @@ class TestTruncationIsNeverIrreversibility:
     ) -> None:
         bounded = rv.check(lts.explore(0, table.__getitem__, **bound), **definition)
         complete = rv.check(lts.explore(0, table.__getitem__), **definition)
-        assert complete.unknown == ()
+        assert complete.unknown == []
         assert set(bounded.irreversible) <= set(complete.irreversible)
         assert set(bounded.reversible) <= set(complete.reversible)
 
@@ -211,14 +211,14 @@ class TestTruncationIsNeverIrreversibility:
         G = lts.explore(start, successors, max_depth=5)
         report = rv.check(G, reverses="sequences", hold="weak")
         # 5 could lead anywhere: (4, "inc") is unknown; the rest return by reset and increments.
-        assert report.unknown == ((4, "inc"),)
-        assert report.irreversible == ()
+        assert report.unknown == [(4, "inc")]
+        assert report.irreversible == []
         assert report.frontier == {5}
         assert report, "nothing is irreversible because of the bound"
         assert rv.check(lts.explore(start, successors), reverses="sequences", hold="weak")
         # With single actions an increment is irreversible wherever its outcome is expanded.
         single = rv.check(G)
-        assert single.unknown == ((4, "inc"),)
+        assert single.unknown == [(4, "inc")]
         expected = {(x, "inc") for x in (1, 2, 3)} | {(x, "reset") for x in (2, 3, 4)}
         assert set(single.irreversible) == expected
         assert expected <= set(rv.check(lts.explore(start, successors)).irreversible)
@@ -227,7 +227,7 @@ class TestTruncationIsNeverIrreversibility:
         env, successors, key = lava_grid()
         G = lts.explore(env, successors, key=key, max_depth=3)
         report = rv.check(G, reverses="sequences", hold="weak")
-        assert report.irreversible == ((((1, 2), 0, False), "forward"),)
+        assert report.irreversible == [(((1, 2), 0, False), "forward")]
         assert report.frontier and report.unknown
 
 
@@ -243,7 +243,7 @@ class TestAssertReversible:
         assert "action 'purge'" in message
         for step in ("--'up'-->", "--'confirm'-->", "--'purge'-->"):
             assert step in message
-        assert err.report.irreversible == (((2, True, False), "purge"),)
+        assert err.report.irreversible == [((2, True, False), "purge")]
 
     def test_returns_the_report_when_nothing_is_irreversible(self) -> None:
         start, successors = sliding_puzzle(2, 2)

@@ -282,7 +282,7 @@ class TestTheAttributes:
         world.graph["frontier"] = ["broken"]
         report = rv.check(world, reverses="sequences", hold="weak")
         assert report.frontier == {"broken"}
-        assert report.unknown == (("closed", "break"),)
+        assert report.unknown == [("closed", "break")]
         world.graph["frontier"] = None
         assert rv.check(world).frontier == frozenset()
 
@@ -310,9 +310,9 @@ class TestTheAttributes:
         C.graph["frontier"] = np.array([4, 2])
         report = rv.check(C, reverses="sequences", hold="weak")
         assert report.initial == {0} and report.frontier == {2}
-        assert report.reversible == ((0, 0),)
-        assert report.irreversible == ((0, 1),)
-        assert report.unknown == ((1, 0),)
+        assert report.reversible == [(0, 0)]
+        assert report.irreversible == [(0, 1)]
+        assert report.unknown == [(1, 0)]
         C.graph["frontier"] = np.array([9])
         with pytest.raises(lts.LtsError, match=r"C.graph\['frontier'\] holds 9"):
             rv.check(C)

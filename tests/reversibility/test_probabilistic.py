@@ -115,7 +115,7 @@ class TestOptions:
 class TestCheckAndShield:
     def test_check_reports_with_a_threshold(self):
         report = rv.check(jumpy(), reverses="probability", threshold=0.5, initial={0})
-        assert report.irreversible == ((0, "jump"),)
+        assert report.irreversible == [(0, "jump")]
         assert report.witness(0, "jump") == lts.Path(["jump"])
 
     def test_the_command_line_takes_a_threshold(self, tmp_path, capsys):

@@ -121,9 +121,12 @@ class TestPairAndStateMappings:
 
 
 class TestRecordsAreFrozen:
-    def test_a_check_report_holds_tuples_and_its_definition(self) -> None:
+    def test_a_check_report_hands_out_lists_and_keeps_its_definition(self) -> None:
         report = rv.check(door())
-        assert isinstance(report.reversible, tuple) and isinstance(report.irreversible, tuple)
+        # SPEC: lists of (s, a); each read is a new list, so changing it changes nothing.
+        assert isinstance(report.reversible, list) and isinstance(report.irreversible, list)
+        report.irreversible.clear()
+        assert report.irreversible == [("closed", "break")]
         assert isinstance(report.definition, rv.Definition)
         assert report.definition.kind == "actions" and report.definition.hold == "strong"
         with pytest.raises(AttributeError):
