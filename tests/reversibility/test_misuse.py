@@ -19,6 +19,7 @@ from collections.abc import Callable
 from typing import Any
 
 import networkx as nx
+import numpy as np
 import pytest
 from hypothesis import strategies as st
 
@@ -153,9 +154,7 @@ NO_BAD_VALUES = {
     "reversibility.probability.results.Regions": "the record probability_regions() returns",
     "reversibility.views.Verdicts.items": "takes no parameters",
     "reversibility.testing.ReversibilityMachine": "takes no parameters",
-    "reversibility.testing.ReversibilityMachine.distance": "any two values compare (0 or 1)",
     "reversibility.testing.ReversibilityMachine.snapshot": "abstract (NotImplementedError)",
-    "reversibility.testing.equality": "any two values compare (0 or 1)",
 }
 
 # Public callables known to accept bad values, each with the strict xfail test
@@ -764,6 +763,16 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
         ("None", lambda: reversibility.shield.goal_states(None), TYPE),
     ],
     # testing
+    "reversibility.testing.equality": [
+        ("== gives no truth value", lambda: reversibility.testing.equality(_Ambiguous(), 1), TYPE),
+    ],
+    "reversibility.testing.ReversibilityMachine.distance": [
+        (
+            "== gives no truth value",
+            lambda: reversibility.testing.ReversibilityMachine.distance(_Ambiguous(), 1),
+            TYPE,
+        ),
+    ],
     "reversibility.testing.undoable": [
         ("undo an int", lambda: reversibility.testing.undoable(undo=5), TYPE),
         (
@@ -774,6 +783,15 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
         ("decorates an int", lambda: reversibility.testing.undoable(undo="u")(5), TYPE),
     ],
 }
+
+
+class _Ambiguous:
+    """A snapshot whose ``==`` answers something that is not a truth value."""
+
+    def __eq__(self, other: object) -> Any:
+        return np.array([True, False])
+
+    __hash__ = None  # type: ignore[assignment]
 
 
 def test_every_public_callable_has_a_case() -> None:
