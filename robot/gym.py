@@ -116,17 +116,32 @@ class KheperaEnv(gymnasium.Env[npt.NDArray[np.int64], np.int64]):
         render_mode: str | None = None,
         sim: dict[str, Any] | None = None,
     ) -> None:
-        if actions not in ACTION_SETS:
-            raise SimulationError(f"actions must be one of {sorted(ACTION_SETS)}, got {actions!r}")
-        if counters not in COUNTERS:
-            raise SimulationError(f"counters must be one of {list(COUNTERS)}, got {counters!r}")
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise SimulationError(
+        for name, value, accepted in (
+            ("actions", actions, sorted(ACTION_SETS)),
+            ("counters", counters, list(COUNTERS)),
+        ):
+            if not isinstance(value, str):
+                raise SimulationTypeError(
+                    f"{name} must be one of {accepted} (a string), got {value!r}"
+                )
+            if value not in accepted:
+                raise SimulationError(f"{name} must be one of {accepted}, got {value!r}")
+        if render_mode is not None and (
+            not isinstance(render_mode, str) or render_mode not in self.metadata["render_modes"]
+        ):
+            bad = SimulationError if isinstance(render_mode, str) else SimulationTypeError
+            raise bad(
                 f"render_mode must be one of {self.metadata['render_modes']} or None, "
                 f"got {render_mode!r}"
             )
         if sim is not None and not isinstance(sim, dict):
             raise SimulationTypeError(f"sim must be a dict of KheperaSim options, got {sim!r}")
+        unknown = sorted(set(sim or {}) - set(_sim_options()), key=repr)
+        if unknown:
+            raise SimulationError(
+                f"sim has {unknown!r}, which KheperaSim does not take; its options are "
+                f"{sorted(_sim_options())}"
+            )
         self.arena_name = arena
         self.arena = experiment_arena(arena)  # raises ArenaError on an unknown name
         self.commands: tuple[Action, ...] = ACTION_SETS[actions]
@@ -149,6 +164,8 @@ class KheperaEnv(gymnasium.Env[npt.NDArray[np.int64], np.int64]):
         require_seed(seed)
         if isinstance(seed, np.random.Generator):
             raise SimulationTypeError("seed must be a non-negative integer or None")
+        if seed is not None:
+            seed = int(seed)  # gymnasium seeds with Python integers only
         super().reset(seed=seed)
         from robot.sim import KheperaSim
 
@@ -166,11 +183,14 @@ class KheperaEnv(gymnasium.Env[npt.NDArray[np.int64], np.int64]):
         """Execute the wheel command ``action``; ``info["stalled"]`` reports a stall."""
         if self.robot is None:
             raise RobotError("call reset() before step()")
+        if isinstance(action, bool | np.bool_) or not isinstance(action, int | np.integer):
+            # Discrete.contains takes True for 1; the shield refuses booleans too.
+            raise SimulationTypeError(
+                f"action must be an integer of {self.action_space}, got {action!r} "
+                f"({type(action).__name__})"
+            )
         if not self.action_space.contains(action):
-            bad = SimulationError
-            if not isinstance(action, int | np.integer) or isinstance(action, bool):
-                bad = SimulationTypeError
-            raise bad(f"action must be in {self.action_space}, got {action!r}")
+            raise SimulationError(f"action must be in {self.action_space}, got {action!r}")
         command = self.commands[int(action)]
         result = self.robot.move(*command)
         after = self._observe()
@@ -211,6 +231,16 @@ class KheperaEnv(gymnasium.Env[npt.NDArray[np.int64], np.int64]):
         if self.robot is not None:
             self.robot.close()
             self.robot = None
+
+
+def _sim_options() -> tuple[str, ...]:
+    """The keyword options of :class:`robot.sim.KheperaSim` that ``sim=`` may set."""
+    import inspect
+
+    from robot.sim import KheperaSim
+
+    params = inspect.signature(KheperaSim.__init__).parameters.values()
+    return tuple(p.name for p in params if p.kind is p.KEYWORD_ONLY and p.name != "seed")
 
 
 def _inside(px: npt.NDArray[np.float64], py: npt.NDArray[np.float64], poly: Any) -> Any:
