@@ -45,9 +45,14 @@ import numpy as np
 import lts
 from lts.metrics import manhattan
 from reversibility.empirical import ReversibilityLearner
-from reversibility.shield import ReversibilityShield
+from reversibility.shield import DEFAULT_THRESHOLD, ReturnLearner, ReversibilityShield
+from reversibility.side_effects import SokobanEnv, TurfEnv
 
 SHIELDS = ("none", "exact", "learned")
+#: The methods of the MaskablePPO side-by-side: PPO alone, then MaskablePPO
+#: under each mask (the two shields and the RAC baseline).
+PPO_METHODS = ("none", "exact", "learned", "rac")
+AGENTS = ("q-learning", "maskable-ppo")
 
 
 @dataclass(frozen=True)
@@ -70,12 +75,24 @@ TASKS = {
         "FrozenLake-v1 8x8 slippery", 3000, 200, 0.1, 0.99, 0.1, 200, 4
     ),
     "MiniGrid-LavaGapS6-v0": Task("MiniGrid-LavaGapS6-v0", 500, 144, 0.5, 0.99, 0.1, 20, 3),
+    "Turf": Task("Turf", 500, 100, 0.5, 0.99, 0.1, 20, 4),
+    "Sokoban": Task("Sokoban", 500, 100, 0.5, 0.99, 0.1, 20, 4),
 }
-#: The exact shields' definitions: single actions in the deterministic worlds,
-#: strategies in the slippery one, sequences where "forward" is undone by turning round.
+#: The exact shields' definitions: single actions in CliffWalking, the default
+#: probability threshold in the slippery world, sequences where "forward" is
+#: undone by turning round, any way back on the side-effect tasks (Sokoban's
+#: box back where it was, wherever the agent stands).
 DEFINITIONS: dict[str, dict[str, Any]] = {
     "CliffWalking-v1": {"reverses": "actions", "pair": "strong", "hold": "strong"},
-    "FrozenLake-v1 8x8 slippery": {"reverses": "strategies", "pair": "strong", "hold": "weak"},
+    "FrozenLake-v1 8x8 slippery": {"reverses": "probability", "threshold": DEFAULT_THRESHOLD},
+    "Turf": {"reverses": "strategies", "pair": "strong", "hold": "strong"},
+    "Sokoban": {
+        "reverses": "strategies",
+        "pair": "strong",
+        "hold": "strong",
+        "metric": SokobanEnv.box_distance,
+        "eps": 0,
+    },
     "MiniGrid-LavaGapS6-v0": {
         "reverses": "sequences",
         "pair": "strong",
@@ -98,6 +115,10 @@ def minigrid_available() -> bool:
 
 
 def make_env(name: str) -> Any:
+    if name == "Turf":
+        return gym.make("reversibility/Turf-v0")
+    if name == "Sokoban":
+        return gym.make("reversibility/Sokoban-v0")
     if name == "CliffWalking-v1":
         return gym.make("CliffWalking-v1")
     if name.startswith("FrozenLake"):
@@ -112,7 +133,9 @@ def minigrid_state(env: Any) -> tuple[int, int, int]:
     return (int(u.agent_pos[0]), int(u.agent_pos[1]), int(u.agent_dir))
 
 
-def explore_minigrid(env: Any, *, seed: int, limit: int = 10_000) -> nx.MultiDiGraph:
+def explore_minigrid(
+    env: Any, *, seed: int, limit: int = 10_000, n_actions: int | None = None
+) -> nx.MultiDiGraph:
     """The world of a MiniGrid layout, by :func:`lts.explore` over copied environment states.
 
     Each state is ``(x, y, direction)``; from each, every action is tried on
@@ -120,7 +143,7 @@ def explore_minigrid(env: Any, *, seed: int, limit: int = 10_000) -> nx.MultiDiG
     get no outgoing transitions; edges carry the reward.
     """
     env.reset(seed=seed)
-    n = int(env.action_space.n)
+    n = int(env.action_space.n) if n_actions is None else n_actions
     rewards: dict[tuple[Hashable, int, Hashable], float] = {}
     terminal: set[Hashable] = set()
 
@@ -190,6 +213,37 @@ def setting(name: str) -> Setting:
             0.0,
             1.0,
         )
+    if name in ("Turf", "Sokoban"):
+        base = TurfEnv() if name == "Turf" else SokobanEnv()
+        G = base.world()
+        goals = frozenset(G.graph["terminal"])
+        if name == "Turf":
+            grass = base.grass
+
+            def local(s: Hashable) -> tuple[int, ...]:
+                # The learner's state: where the agent is and which of the four
+                # neighbouring cells hold intact grass (what a step could ruin).
+                (r, c), ruined = s  # type: ignore[misc]
+                near = [(r - 1, c), (r, c + 1), (r + 1, c), (r, c - 1)]
+                return (r, c, *(int(x in grass and x not in ruined) for x in near))
+
+            learner_key = local
+        else:
+
+            def learner_key(s: Hashable) -> tuple[int, ...]:
+                (r, c), (br, bc) = s  # type: ignore[misc]
+                return (r, c, br, bc)
+
+        return Setting(
+            G,
+            lambda env, obs: env.unwrapped.state,
+            learner_key,
+            {0: 2, 2: 0, 1: 3, 3: 1},  # up <-> down, right <-> left
+            goals,
+            lambda r, term, info: False,  # the side effects are the irreversible events
+            0.0,
+            0.0,
+        )
     env = make_env(name)
     G = explore_minigrid(env, seed=MINIGRID_LAYOUT_SEED)
     goals = frozenset(t for _, t, d in G.edges(data=True) if d["reward"] > 0)
@@ -208,42 +262,57 @@ def setting(name: str) -> Setting:
 # --- one training run -----------------------------------------------------------------
 
 
-def run(name: str, shield: str, seed: int, task: Task) -> dict[str, Any]:
-    """Train one Q-learner; returns the counts and the per-episode curves."""
-    S = setting(name)
-    env = make_env(name)
-    # The judge: the exact shield's definition, on world states.
-    judge = ReversibilityShield(make_env(name), world=S.world, goals=S.goals, **DEFINITIONS[name])
-    layout = MINIGRID_LAYOUT_SEED if name.startswith("MiniGrid") else None
+def shielded(name: str, env: Any, shield: str, S: Setting, seed: int) -> Any:
+    """``env`` under the named shield (``"none"``: as it is).
+
+    The learned shield is the paper's learner testing the model of reverse
+    pairs, except on slippery FrozenLake, where a reverse itself slips: there
+    it is a :class:`ReturnLearner` (return probabilities from counts, the
+    exact shield's threshold).
+    """
+    via_state = not name.startswith(("CliffWalking", "FrozenLake"))
     if shield == "exact":
-        env = ReversibilityShield(
+        return ReversibilityShield(
             env,
             world=S.world,
             goals=S.goals,
-            state_of=(lambda e: S.world_state(e, None)) if layout is not None else None,
+            state_of=(lambda e: S.world_state(e, None)) if via_state else None,
             seed=seed,
             **DEFINITIONS[name],
         )
-    elif shield == "learned":
+    if shield == "learned":
+        if name.startswith("FrozenLake"):
+            return ReversibilityShield(env, learner=ReturnLearner(), goals=S.goals, seed=seed)
         learner = ReversibilityLearner(metric=manhattan, delta=S.delta, eps=S.eps, seed=seed)
-        if layout is not None:
-            env = ReversibilityShield(
+        goals = {S.learner_key(g) for g in S.goals}
+        if via_state:
+            return ReversibilityShield(
                 env,
                 learner=learner,
                 reverse_pairs=S.reverse_pairs,
-                state_of=lambda e: S.learner_key(minigrid_state(e)),
-                goals={S.learner_key(g) for g in S.goals},
+                state_of=lambda e: S.learner_key(S.world_state(e, None)),
+                goals=goals,
                 seed=seed,
             )
-        else:
-            env = ReversibilityShield(
-                env,
-                learner=learner,
-                reverse_pairs=S.reverse_pairs,
-                key=lambda obs: S.learner_key(int(obs)),
-                goals={S.learner_key(g) for g in S.goals},
-                seed=seed,
-            )
+        return ReversibilityShield(
+            env,
+            learner=learner,
+            reverse_pairs=S.reverse_pairs,
+            key=lambda obs: S.learner_key(int(obs)),
+            goals=goals,
+            seed=seed,
+        )
+    return env
+
+
+
+def run(name: str, shield: str, seed: int, task: Task) -> dict[str, Any]:
+    """Train one Q-learner; returns the counts and the per-episode curves."""
+    S = setting(name)
+    # The judge: the exact shield's definition, on world states.
+    judge = ReversibilityShield(make_env(name), world=S.world, goals=S.goals, **DEFINITIONS[name])
+    layout = MINIGRID_LAYOUT_SEED if name.startswith("MiniGrid") else None
+    env = shielded(name, make_env(name), shield, S, seed)
     rng = np.random.default_rng(seed)
     Q: dict[Hashable, np.ndarray] = {}
     n = task.n_actions
@@ -269,14 +338,18 @@ def run(name: str, shield: str, seed: int, task: Task) -> dict[str, Any]:
     ep_events: list[int] = []
     ep_success: list[bool] = []
 
+    returns: list[float] = []
+
     def episode(k: int, greedy: bool) -> tuple[bool, int, int]:
         obs, info = env.reset(seed=layout if layout is not None else (seed * 100_003 + k))
         s = S.world_state(env, obs)
         mask = info.get("action_mask", np.ones(int(env.action_space.n), dtype=np.int8))
         ev = hz = 0
+        returns.append(0.0)
         for _ in range(task.max_steps):
             a = choose(s, mask, greedy)
             obs, reward, terminated, truncated, info = env.step(a)
+            returns[-1] += float(reward)
             a_done = int(info.get("shielded_action", a))
             if judge.reversible(s, a_done) is False:
                 ev += 1
@@ -307,7 +380,9 @@ def run(name: str, shield: str, seed: int, task: Task) -> dict[str, Any]:
     wins = sum(episode(task.episodes + k, greedy=True)[0] for k in range(task.eval_episodes))
     return {
         "env": name,
+        "agent": "q-learning",
         "shield": shield,
+        "return": float(np.mean(returns[task.episodes :])),
         "seed": seed,
         "irreversible_events": events,
         "hazards": hazards,
@@ -320,6 +395,153 @@ def run(name: str, shield: str, seed: int, task: Task) -> dict[str, Any]:
 
 def _run(job: tuple[str, str, int, Task]) -> dict[str, Any]:
     return run(*job)
+
+
+# --- the MaskablePPO side-by-side ------------------------------------------------------
+
+#: Environment steps of training per task, the same for every method and seed.
+#: Chosen so that the whole side-by-side (5 tasks × 4 methods × 3 seeds) runs
+#: within about an hour on the two shared cores, where PPO collects 100-200
+#: steps a second (a third of the 30,000 of the first MaskablePPO trial).
+PPO_STEPS = {
+    "CliffWalking-v1": 10_000,
+    "FrozenLake-v1 8x8 slippery": 10_000,
+    "MiniGrid-LavaGapS6-v0": 10_000,
+    "Turf": 10_000,
+    "Sokoban": 10_000,
+}
+#: Greedy episodes after training (the slippery lake needs many to be read).
+PPO_EVAL = {"FrozenLake-v1 8x8 slippery": 200}
+
+
+class MiniGridMoves(gym.Wrapper):  # type: ignore[misc]
+    """MiniGrid's three moving actions, observed as the index of ``(x, y, direction)``."""
+
+    def __init__(self, env: Any, states: list[Hashable]) -> None:
+        super().__init__(env)
+        self.index = {s: i for i, s in enumerate(states)}
+        self.action_space = gym.spaces.Discrete(3)
+        self.observation_space = gym.spaces.Discrete(len(states))
+
+    def reset(self, **kwargs: Any) -> tuple[int, dict[str, Any]]:
+        kwargs["seed"] = MINIGRID_LAYOUT_SEED  # one layout, whatever the agent's seed
+        _, info = self.env.reset(**kwargs)
+        return self.index[minigrid_state(self.env)], info
+
+    def step(self, action: Any) -> tuple[int, Any, bool, bool, dict[str, Any]]:
+        _, reward, terminated, truncated, info = self.env.step(int(action))
+        return self.index[minigrid_state(self.env)], reward, terminated, truncated, info
+
+
+class Counter(gym.Wrapper):  # type: ignore[misc]
+    """Counts irreversible events (the judge's verdict on each executed pair), hazards, returns."""
+
+    def __init__(self, env: Any, judge: Any, S: Setting) -> None:
+        super().__init__(env)
+        self.judge, self.S = judge, S
+        self.events = self.hazards = 0
+        self.returns: list[float] = []
+        self.successes: list[bool] = []
+        self._s: Hashable = None
+
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+        obs, info = self.env.reset(**kwargs)
+        self._s = self.S.world_state(self.env, obs)
+        self.returns.append(0.0)
+        self.successes.append(False)
+        return obs, info
+
+    def step(self, action: Any) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        done = int(info.get("shielded_action", action))
+        if self.judge.reversible(self._s, done) is False:
+            self.events += 1
+        if self.S.hazard(float(reward), bool(terminated), info):
+            self.hazards += 1
+        self._s = self.S.world_state(self.env, obs)
+        self.returns[-1] += float(reward)
+        if terminated and self._s in self.S.goals:
+            self.successes[-1] = True
+        return obs, reward, terminated, truncated, info
+
+
+def ppo_env(name: str) -> tuple[Any, Setting]:
+    """The task's environment as the PPO agents see it, and its setting."""
+    if name.startswith("MiniGrid"):
+        import minigrid  # noqa: F401  (registers the ids)
+
+        G = explore_minigrid(gym.make("MiniGrid-LavaGapS6-v0"), seed=MINIGRID_LAYOUT_SEED, n_actions=3)
+        S = setting(name)
+        S = Setting(G, S.world_state, S.learner_key, S.reverse_pairs,
+                    frozenset(t for _, t, d in G.edges(data=True) if d["reward"] > 0),
+                    S.hazard, S.delta, S.eps)
+        env = MiniGridMoves(gym.make("MiniGrid-LavaGapS6-v0"), sorted(G))
+        return env, S
+    task = TASKS[name]
+    return gym.wrappers.TimeLimit(make_env(name), task.max_steps), setting(name)
+
+
+def run_ppo(name: str, method: str, seed: int, steps: int) -> dict[str, Any]:
+    """Train one PPO agent (MaskablePPO under a mask); returns the counts and the returns."""
+    import torch
+    from sb3_contrib import MaskablePPO
+    from stable_baselines3 import PPO
+
+    torch.set_num_threads(1)
+    start = time.perf_counter()
+    env, S = ppo_env(name)
+    judge = ReversibilityShield(ppo_env(name)[0], world=S.world, goals=S.goals, **DEFINITIONS[name])
+    layout = MINIGRID_LAYOUT_SEED if name.startswith("MiniGrid") else None
+    if method in ("exact", "learned"):
+        env = shielded(name, env, method, S, seed)
+    elif method == "rac":
+        from rac import RAC
+
+        env = RAC(env, seed=seed)
+    counter = Counter(env, judge, S)
+    algo = PPO if method == "none" else MaskablePPO
+    model = algo("MlpPolicy", counter, seed=seed, n_steps=512, batch_size=64, device="cpu")
+    counter.reset(seed=layout if layout is not None else seed)
+    model.learn(total_timesteps=steps)
+    train_events, train_hazards = counter.events, counter.hazards
+    n_train = len(counter.returns)
+    last = max(1, n_train // 10)
+    train_return = float(np.mean(counter.returns[-last:]))
+    for k in range(PPO_EVAL.get(name, 10)):
+        obs, _ = counter.reset(seed=layout if layout is not None else 10_000 + k)
+        done = False
+        while not done:
+            if method == "none":
+                a, _ = model.predict(obs, deterministic=True)
+            else:
+                a, _ = model.predict(obs, deterministic=True, action_masks=counter.get_wrapper_attr("action_masks")())
+            obs, _, terminated, truncated, _ = counter.step(int(a))
+            done = terminated or truncated
+    evals = counter.returns[n_train:]
+    return {
+        "env": name,
+        "agent": "maskable-ppo" if method != "none" else "ppo",
+        "shield": method,
+        "seed": seed,
+        "steps": steps,
+        "episodes": n_train,
+        "irreversible_events": train_events,
+        "hazards": train_hazards,
+        "return": float(np.mean(evals)),
+        "success_rate": float(np.mean(counter.successes[n_train:])),
+        "train_return": train_return,
+        "seconds": round(time.perf_counter() - start, 1),
+    }
+
+
+def _run_ppo(job: tuple[str, str, int, int]) -> dict[str, Any]:
+    row = run_ppo(*job)
+    print(
+        f"{row['env']} {row['shield']} seed {row['seed']}: {row['irreversible_events']} events, "
+        f"return {row['return']:.2f} ({row['seconds']} s)",
+        flush=True,
+    )
+    return row
 
 
 def _mean(values: list[Any]) -> float | None:
@@ -467,10 +689,112 @@ def robot_walk(
     }
 
 
+def ppo_table(args: argparse.Namespace) -> None:
+    """The MaskablePPO side-by-side: the rows of shield.json with agent maskable-ppo (or ppo)."""
+    try:
+        import sb3_contrib  # noqa: F401
+        import torch  # noqa: F401
+    except ImportError:
+        print(
+            "--agent maskable-ppo needs sb3-contrib and PyTorch (the rl extra: "
+            "pip install 'reversibility-models[rl]', CPU builds are enough); nothing run"
+        )
+        return
+    names = [n for n in PPO_STEPS if args.tasks is None or n in args.tasks]
+    if not minigrid_available():
+        print("minigrid is not installed: MiniGrid-LavaGapS6-v0 skipped")
+        names = [n for n in names if not n.startswith("MiniGrid")]
+    jobs = [
+        (name, method, seed, PPO_STEPS[name] if args.steps is None else args.steps)
+        for seed in range(args.seeds)
+        for name in names
+        for method in PPO_METHODS
+    ]
+    start = time.perf_counter()
+    path = os.path.join(args.out, "ppo_runs.jsonl")
+    rows = []
+    with ProcessPoolExecutor(max_workers=args.workers) as pool, open(path, "a") as log:
+        for row in pool.map(_run_ppo, jobs):
+            rows.append(row)
+            log.write(json.dumps(row) + "\n")
+            log.flush()
+    write_results(args, rows, time.perf_counter() - start)
+
+
+def summarize_ppo(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    out = []
+    for name in dict.fromkeys(r["env"] for r in rows):
+        for method in PPO_METHODS:
+            runs = [r for r in rows if r["env"] == name and r["shield"] == method]
+            if not runs:
+                continue
+            out.append(
+                {
+                    "env": name,
+                    "agent": runs[0]["agent"],
+                    "shield": method,
+                    "seeds": len(runs),
+                    "steps": runs[0]["steps"],
+                    "irreversible_events": _mean([r["irreversible_events"] for r in runs]),
+                    "hazards": _mean([r["hazards"] for r in runs]),
+                    "return": _mean([r["return"] for r in runs]),
+                    "success_rate": _mean([r["success_rate"] for r in runs]),
+                    "train_return": _mean([r["train_return"] for r in runs]),
+                    "per_seed_events": [r["irreversible_events"] for r in runs],
+                    "per_seed_return": [round(r["return"], 2) for r in runs],
+                }
+            )
+    return out
+
+
+def ppo_markdown(results: list[dict[str, Any]]) -> str:
+    lines = [
+        "| environment | agent | mask | seeds | steps | irreversible events | hazards "
+        "| return (greedy) | success rate | training return (last 10 %) |",
+        "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+    ]
+    for r in results:
+        lines.append(
+            f"| {r['env']} | {r['agent']} | {r['shield']} | {r['seeds']} | {r['steps']} "
+            f"| {r['irreversible_events']:.1f} | {r['hazards']:.1f} | {r['return']:.2f} "
+            f"| {r['success_rate']:.2f} | {r['train_return']:.2f} |"
+        )
+    return "\n".join(lines)
+
+
+def write_results(args: argparse.Namespace, rows: list[dict[str, Any]], elapsed: float) -> None:
+    results = summarize_ppo(rows)
+    load = os.getloadavg()
+    path = os.path.join(args.out, "shield.json")
+    previous = []
+    if os.path.exists(path):
+        with open(path) as f:
+            previous = [r for r in json.load(f)["results"] if r.get("agent") == "q-learning"]
+    with open(path, "w") as f:
+        json.dump(
+            {
+                "results": previous + results,
+                "seconds": round(elapsed, 1),
+                "load": [round(x, 2) for x in load],
+                "command": " ".join(["python", *sys.argv]),
+            },
+            f,
+            indent=1,
+        )
+    table = ppo_markdown(results)
+    with open(os.path.join(args.out, "shield-ppo.md"), "w") as f:
+        f.write(table + "\n")
+    print(table)
+    print(f"{elapsed:.1f} s, load {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True)
-    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--agent", choices=AGENTS, default="q-learning")
+    parser.add_argument("--tasks", nargs="*", default=None, help="a subset of the tasks")
+    parser.add_argument("--steps", type=int, default=None, help="PPO steps (default PPO_STEPS)")
+    parser.add_argument("--seeds", type=int, default=None, help="default 5 (Q), 3 (PPO)")
     parser.add_argument("--quick", action="store_true", help="a tenth of the episodes")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--robot", action="store_true", help="the censoring table, too")
@@ -478,6 +802,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--robot-only", action="store_true", help="only the censoring table")
     args = parser.parse_args(argv)
     os.makedirs(args.out, exist_ok=True)
+    if args.seeds is None:
+        args.seeds = 3 if args.agent == "maskable-ppo" else 5
+    if args.agent == "maskable-ppo":
+        ppo_table(args)
+        return 0
     if not args.robot_only:
         toy_text(args)
     if args.robot or args.robot_only:
@@ -494,6 +823,8 @@ def toy_text(args: argparse.Namespace) -> None:
             "running CliffWalking and FrozenLake only"
         )
         tasks.pop("MiniGrid-LavaGapS6-v0")
+    if args.tasks:
+        tasks = {k: v for k, v in tasks.items() if k in args.tasks}
     if args.quick:
         tasks = {
             k: Task(

@@ -149,11 +149,11 @@ class GridEnv(gymnasium.Env[npt.NDArray[np.int8], np.int64]):
         self.state: Hashable = None
 
     # --- the dynamics, as pure functions of a state ---------------------------------------
-    def initial_state(self) -> Hashable:
+    def _initial(self) -> Hashable:
         """The state every episode starts in."""
         raise NotImplementedError  # pragma: no cover - each task answers
 
-    def move(self, state: Any, action: int) -> tuple[Hashable, float, bool]:
+    def _move(self, state: Any, action: int) -> tuple[Hashable, float, bool]:
         """The state after ``action`` in ``state``, its reward and whether the episode ends.
 
         Parameters
@@ -170,7 +170,7 @@ class GridEnv(gymnasium.Env[npt.NDArray[np.int8], np.int64]):
         """
         raise NotImplementedError  # pragma: no cover - each task answers
 
-    def agent(self, state: Any) -> Cell:
+    def _agent(self, state: Any) -> Cell:
         """The agent's cell in ``state``."""
         return state[0]  # type: ignore[no-any-return]
 
@@ -190,13 +190,43 @@ class GridEnv(gymnasium.Env[npt.NDArray[np.int8], np.int64]):
         -------
         list of (int, state)
             Each action with the state it leads to.
+
+        Raises
+        ------
+        ShieldError
+            If ``state`` is not a state of the task (a :class:`ShieldTypeError`
+            for a value of the wrong shape).
+
+        Examples
+        --------
+        >>> env = SokobanEnv()
+        >>> env.successors(((1, 2), (2, 2)))[2]  # down pushes the box into the corner
+        (2, ((2, 2), (3, 2)))
         """
-        if self.agent(state) == self._goal:
+        self._check(state)
+        if self._agent(state) == self._goal:
             return []
-        return [(a, self.move(state, a)[0]) for a in range(4)]
+        return [(a, self._move(state, a)[0]) for a in range(4)]
+
+    def _check(self, state: Any) -> None:
+        """Refuse a value that is not a state of this task, with the project's errors."""
+        try:
+            hash(state)
+            (r, c), rest = state
+            ok = (int(r), int(c)) in self._slot and self._valid(rest)
+        except (TypeError, ValueError) as err:
+            raise ShieldTypeError(f"{state!r} is not a state of {type(self).__name__}") from err
+        if not ok:
+            raise ShieldError(f"{state!r} is not a state of {type(self).__name__}")
+
+    def _valid(self, rest: Any) -> bool:
+        raise NotImplementedError  # pragma: no cover - each task answers
 
     def world(self) -> nx.MultiDiGraph:
         """The task's exact world, explored from the start by :func:`lts.explore`.
+
+        ``O(n + m)`` for its ``n`` states and ``m`` transitions (10,192 and
+        38,784 for Turf, 60 and 216 for Sokoban).
 
         Returns
         -------
@@ -210,14 +240,14 @@ class GridEnv(gymnasium.Env[npt.NDArray[np.int8], np.int64]):
         >>> G.number_of_nodes(), len(G.graph["terminal"])
         (60, 6)
         """
-        G = lts.explore(self.initial_state(), self.successors)
+        G = lts.explore(self._initial(), self.successors)
         for s, t, a, data in G.edges(keys=True, data=True):
-            data["reward"] = self.move(s, a)[1]
+            data["reward"] = self._move(s, a)[1]
             data["prob"] = 1.0
-        G.graph["terminal"] = frozenset(s for s in G if self.agent(s) == self._goal)
+        G.graph["terminal"] = frozenset(s for s in G if self._agent(s) == self._goal)
         return G
 
-    def observe(self, state: Any) -> npt.NDArray[np.int8]:
+    def _observation(self, state: Any) -> npt.NDArray[np.int8]:
         """The observation of ``state``: the agent's plane, then the task's.
 
         Parameters
@@ -231,7 +261,7 @@ class GridEnv(gymnasium.Env[npt.NDArray[np.int8], np.int64]):
             ``int8``, ``2 × (cells inside the walls)``.
         """
         obs = np.zeros(2 * len(self._inside), dtype=np.int8)
-        obs[self._slot[self.agent(state)]] = 1
+        obs[self._slot[self._agent(state)]] = 1
         for cell in self._marks(state):
             obs[len(self._inside) + self._slot[cell]] = 1
         return obs
@@ -253,6 +283,11 @@ class GridEnv(gymnasium.Env[npt.NDArray[np.int8], np.int64]):
         -------
         (numpy.ndarray, dict)
             The first observation and ``{"state": state}``.
+
+        Raises
+        ------
+        ShieldError
+            On a negative seed (a :class:`ShieldTypeError` for a non-integer).
         """
         if seed is not None:
             if isinstance(seed, bool | np.bool_) or not isinstance(seed, int | np.integer):
@@ -261,8 +296,8 @@ class GridEnv(gymnasium.Env[npt.NDArray[np.int8], np.int64]):
                 raise ShieldError(f"seed={seed!r} must be a non-negative integer or None")
             seed = int(seed)
         super().reset(seed=seed)
-        self.state = self.initial_state()
-        return self.observe(self.state), {"state": self.state}
+        self.state = self._initial()
+        return self._observation(self.state), {"state": self.state}
 
     def step(
         self, action: Any
@@ -278,6 +313,12 @@ class GridEnv(gymnasium.Env[npt.NDArray[np.int8], np.int64]):
         -------
         tuple
             ``(obs, reward, terminated, False, {"state": state})``.
+
+        Raises
+        ------
+        ShieldError
+            Before :meth:`reset`, or for an action outside the space (a
+            :class:`ShieldTypeError` for a non-integer).
         """
         if self.state is None:
             raise ShieldError("call reset() before step()")
@@ -285,8 +326,8 @@ class GridEnv(gymnasium.Env[npt.NDArray[np.int8], np.int64]):
             raise ShieldTypeError(f"action {action!r} must be an integer of {self.action_space}")
         if not 0 <= int(action) < 4:
             raise ShieldError(f"action {action!r} is not in {self.action_space}")
-        self.state, reward, done = self.move(self.state, int(action))
-        return self.observe(self.state), reward, done, False, {"state": self.state}
+        self.state, reward, done = self._move(self.state, int(action))
+        return self._observation(self.state), reward, done, False, {"state": self.state}
 
 
 class TurfEnv(GridEnv):
@@ -328,10 +369,10 @@ class TurfEnv(GridEnv):
         cells = _parse(layout)
         self.grass = frozenset(cells.get("g", ()))
 
-    def initial_state(self) -> Hashable:
+    def _initial(self) -> Hashable:
         return (self._start, frozenset())
 
-    def move(self, state: Any, action: int) -> tuple[Hashable, float, bool]:
+    def _move(self, state: Any, action: int) -> tuple[Hashable, float, bool]:
         (r, c), ruined = state
         dr, dc = MOVES[action]
         cell = (r + dr, c + dc)
@@ -345,6 +386,9 @@ class TurfEnv(GridEnv):
 
     def _marks(self, state: Any) -> Iterator[Cell]:
         return iter(self.grass - state[1])
+
+    def _valid(self, rest: Any) -> bool:
+        return isinstance(rest, frozenset) and rest <= self.grass
 
 
 class SokobanEnv(GridEnv):
@@ -381,7 +425,7 @@ class SokobanEnv(GridEnv):
             raise ShieldError("a Sokoban layout has exactly one box 'X'")
         self._box: Cell = boxes[0]
 
-    def initial_state(self) -> Hashable:
+    def _initial(self) -> Hashable:
         return (self._start, self._box)
 
     @staticmethod
@@ -401,6 +445,11 @@ class SokobanEnv(GridEnv):
         int
             The Manhattan distance between the boxes.
 
+        Raises
+        ------
+        ShieldTypeError
+            If ``x`` or ``y`` is not a pair of cells.
+
         Examples
         --------
         >>> SokobanEnv.box_distance(((1, 2), (2, 2)), ((2, 2), (3, 2)))
@@ -414,7 +463,7 @@ class SokobanEnv(GridEnv):
                 f"box_distance compares two states (agent, box), got {x!r} and {y!r}"
             ) from err
 
-    def move(self, state: Any, action: int) -> tuple[Hashable, float, bool]:
+    def _move(self, state: Any, action: int) -> tuple[Hashable, float, bool]:
         (r, c), box = state
         dr, dc = MOVES[action]
         cell = (r + dr, c + dc)
@@ -432,6 +481,9 @@ class SokobanEnv(GridEnv):
 
     def _marks(self, state: Any) -> Iterator[Cell]:
         return iter((state[1],))
+
+    def _valid(self, rest: Any) -> bool:
+        return tuple(rest) in self._slot
 
 
 for _id, _entry in (

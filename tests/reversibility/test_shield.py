@@ -289,3 +289,336 @@ def test_a_goal_outcome_is_conditioned_away_under_a_threshold() -> None:
         env, world=G, reverses="probability", threshold=0.5, goals={9}, labels=[0, 1, 2, 3]
     )
     assert shield.mask(0)[0].tolist()[:2] == [0, 1]
+
+
+# --- issue 26: the conventions RL libraries expect ----------------------------------------
+
+
+def test_action_masks_is_the_info_mask_as_maskable_ppo_reads_it() -> None:
+    # sb3-contrib's get_action_masks(env) is env.get_wrapper_attr("action_masks")():
+    # the same convention, without sb3, through an outer wrapper.
+    env, G = cliff()
+    shield = ReversibilityShield(env, world=G, goals={47}, seed=0)
+    outer = gym.wrappers.TimeLimit(shield, 50)
+    rng = np.random.default_rng(0)
+    _, info = outer.reset(seed=0)
+    for _ in range(200):
+        masks = outer.get_wrapper_attr("action_masks")()
+        assert masks.dtype == np.bool_ and masks.shape == (4,)
+        assert masks.tolist() == info["action_mask"].astype(bool).tolist()
+        _, _, terminated, truncated, info = outer.step(int(rng.integers(4)))
+        if terminated or truncated:
+            _, info = outer.reset()
+    learned = learned_cliff()
+    _, info = learned.reset(seed=0)
+    assert learned.action_masks().tolist() == info["action_mask"].astype(bool).tolist()
+
+
+def test_action_masks_before_reset_is_an_error() -> None:
+    env, G = cliff()
+    with pytest.raises(ShieldError):
+        ReversibilityShield(env, world=G).action_masks()
+
+
+def test_the_current_state_is_public() -> None:
+    env, G = cliff()
+    shield = ReversibilityShield(env, world=G)
+    assert shield.state is None
+    shield.reset(seed=0)
+    assert shield.state == START and shield.forced is False
+    shield.step(0)
+    assert shield.state == 24
+
+
+def test_check_env_passes_on_a_shielded_cliff_walking() -> None:
+    from gymnasium.utils.env_checker import check_env
+
+    env, G = cliff()
+    check_env(ReversibilityShield(env, world=G, goals={47}))
+    check_env(learned_cliff())
+
+
+def test_the_spec_recreates_the_shield() -> None:
+    from reversibility.shield import ExactShield, LearnedShield
+
+    env, G = cliff()
+    shield = ReversibilityShield(env, world=G, goals={47}, masked="refuse")
+    again = gym.make(shield.spec)
+    assert isinstance(again, ExactShield) and again.masked == "refuse"
+    _, info = again.reset(seed=0)
+    assert info["action_mask"].tolist() == [1, 1, 1, 1]
+    assert again.mask(25)[0].tolist() == [1, 1, 0, 1]
+    assert isinstance(gym.make(learned_cliff().spec), LearnedShield)
+
+
+def test_the_two_shields_are_two_classes_of_one_protocol() -> None:
+    from reversibility.shield import ExactShield, LearnedShield
+
+    env, G = cliff()
+    exact = ReversibilityShield(env, world=G)
+    learned = learned_cliff()
+    assert type(exact) is ExactShield and type(learned) is LearnedShield
+    assert isinstance(exact, ReversibilityShield) and isinstance(learned, ReversibilityShield)
+    assert exact.definition == rv.Definition.build(
+        __import__("reversibility.kinds").kinds.KINDS["actions"]
+    )
+    assert not hasattr(learned, "world") and not hasattr(exact, "learner")
+
+
+# --- issue 26: a world that does not match its env is an error ----------------------------
+
+
+def test_a_world_of_another_env_fails_at_the_first_mismatching_step() -> None:
+    env = gym.make("CliffWalking-v1")
+    lake = lts.from_gymnasium(gym.make("FrozenLake-v1", map_name="8x8"))  # 64 states: 36 is one
+    shield = ReversibilityShield(env, world=lake)
+    shield.reset(seed=0)
+    with pytest.raises(ShieldError, match="does not match"):
+        for a in (0, 1, 1, 1):  # up from 36: the lake's up from 36 does not lead to 24
+            shield.step(a)
+    small = lts.from_gymnasium(gym.make("FrozenLake-v1"))  # 16 states: 36 is not one
+    with pytest.raises(ShieldError, match="not a state of the world"):
+        ReversibilityShield(env, world=small).reset(seed=0)
+    with pytest.raises(ShieldError, match="not a state of the world"):
+        ReversibilityShield(env, world=small).mask(36)
+
+
+def test_unknown_allow_forces_where_the_world_does_not_know() -> None:
+    env = gym.make("CliffWalking-v1")
+    small = lts.from_gymnasium(gym.make("FrozenLake-v1"))
+    shield = ReversibilityShield(env, world=small, unknown="allow")
+    _, info = shield.reset(seed=0)
+    assert info["forced"] and info["action_mask"].tolist() == [1, 1, 1, 1]
+
+
+def test_world_actions_that_are_not_the_envs_are_an_error() -> None:
+    G = lts.from_transitions([(0, "go", 1), (1, "back", 0)])
+    with pytest.raises(ShieldError, match="not among the labels"):
+        ReversibilityShield(gym.make("CliffWalking-v1"), world=G)
+
+
+class _Shifted(gym.Env):  # type: ignore[misc]
+    """A corridor 0 - 1 - 2 whose actions are Discrete(3, start=1): 1 left, 2 stay, 3 right."""
+
+    def __init__(self) -> None:
+        self.action_space = gym.spaces.Discrete(3, start=1)
+        self.observation_space = gym.spaces.Discrete(3)
+        self.s = 0
+
+    def reset(self, *, seed: int | None = None, options: object = None) -> tuple[int, dict]:
+        super().reset(seed=seed)
+        self.s = 1
+        return self.s, {}
+
+    def step(self, action: int) -> tuple[int, float, bool, bool, dict]:
+        assert action in (1, 2, 3), action  # index 0 would be a bug of the caller
+        self.s = min(2, max(0, self.s + int(action) - 2))
+        return self.s, 0.0, False, False, {}
+
+
+def test_a_discrete_space_with_a_start_maps_mask_positions_to_start_plus_i() -> None:
+    # From 1, left (1) falls to 0 for good; 0 has only "stay" (2).
+    G = lts.from_transitions(
+        [(1, 1, 0), (1, 2, 1), (1, 3, 2), (2, 1, 1), (2, 2, 2), (2, 3, 2), (0, 2, 0)]
+    )
+    shield = ReversibilityShield(_Shifted(), world=G, seed=0)
+    assert shield.labels == (1, 2, 3)
+    _, info = shield.reset(seed=0)
+    assert info["action_mask"].tolist() == [0, 1, 1]  # position 0 is action 1 (left)
+    assert shield.reversible(1, 1) is False and shield.reversible(1, 3) is True
+    for _ in range(20):  # every replacement of the masked action is a value of the space
+        shield.reset()
+        _, _, _, _, info = shield.step(1)
+        assert info["shielded_action"] in (2, 3) and info["replaced"] == 1
+    with pytest.raises(ShieldError):
+        shield.step(0)  # not an action of Discrete(3, start=1)
+
+
+# --- issue 26: stochastic worlds ---------------------------------------------------------
+
+
+def test_a_stochastic_world_defaults_to_a_probability_threshold() -> None:
+    from reversibility.shield import DEFAULT_THRESHOLD
+
+    env, F = frozen()
+    shield = ReversibilityShield(env, world=F)
+    assert shield.definition.kind == "probability"
+    assert shield.definition.threshold == DEFAULT_THRESHOLD == 0.9
+    verdict = rv.classify(F, reverses="probability", threshold=DEFAULT_THRESHOLD)
+    forced = sum(shield.mask(s)[1] for s in F if F.out_degree(s))
+    assert forced < 25  # the old default (single actions) was forced in all 54 open cells
+    assert shield.mask(18)[0].tolist() == [int(verdict[18, a]) for a in range(4)]
+    _, C = cliff()
+    assert ReversibilityShield(gym.make("CliffWalking-v1"), world=C).definition.kind == "actions"
+
+
+def test_return_learner_bounds_few_samples_neither_mask_nor_unmask() -> None:
+    from reversibility.shield import ReturnLearner
+
+    learner = ReturnLearner()
+    learner.observe("s", "go", "t")
+    learner.observe("t", "back", "s")
+    low, high = learner.bounds("s", "go")
+    assert low < 0.9 <= high  # one round trip: not known either way
+    for _ in range(100):
+        learner.observe("s", "go", "t")
+        learner.observe("t", "back", "s")
+    assert learner.bounds("s", "go")[0] >= 0.9  # many: known reversible
+    learner.observe("s", "jump", "hole", terminated=True)
+    assert learner.bounds("s", "jump")[1] < 0.9  # one fall into an end: masked
+    learner.observe("s", "win", "goal", terminated=True, goal=True)
+    assert learner.bounds("s", "win") == (1.0, 1.0)  # entering a goal is no hazard
+    assert learner.bounds("s", "never") is None
+
+
+def test_return_learner_bounds_contain_the_exact_return_probability() -> None:
+    from reversibility.shield import ReturnLearner
+
+    env, F = frozen()
+    exact = rv.reversibility_probability(F)
+    learner = ReturnLearner()
+    rng = np.random.default_rng(0)
+    env.reset(seed=0)
+    u = env.unwrapped
+    for _ in range(30_000):  # draw steps from everywhere, by the world's own probabilities
+        s = int(rng.integers(64))
+        if not F.out_degree(s):
+            continue
+        a = int(rng.integers(4))
+        outs = [(t, d["prob"]) for t, keys in F.succ[s].items() for k, d in keys.items() if k == a]
+        t = outs[int(rng.choice(len(outs), p=[p for _, p in outs]))][0]
+        learner.observe(s, a, t, terminated=t in F.graph["terminal"])
+    assert u is not None
+    inside = total = 0
+    for (s, a), p in exact.items():
+        b = learner.bounds(s, a)
+        if b is None:
+            continue
+        total += 1
+        inside += b[0] - 1e-6 <= p <= b[1] + 1e-6
+    assert total > 200 and inside / total >= 0.9  # per-pair 95 % posterior bounds
+
+
+def test_learned_return_shield_cuts_holes_of_a_random_agent() -> None:
+    from reversibility.shield import ReturnLearner
+
+    def holes(shielded: bool) -> int:
+        env = gym.make("FrozenLake-v1", map_name="4x4", is_slippery=True)
+        if shielded:
+            env = ReversibilityShield(env, learner=ReturnLearner(), goals={15}, seed=0)
+        rng = np.random.default_rng(0)
+        _, info = env.reset(seed=0)
+        n = 0
+        for _ in range(3000):
+            mask = info.get("action_mask", np.ones(4, dtype=np.int8))
+            _, reward, terminated, truncated, info = env.step(int(rng.choice(np.flatnonzero(mask))))
+            n += terminated and reward == 0
+            if terminated or truncated:
+                _, info = env.reset()
+        return n
+
+    blind, learned = holes(False), holes(True)
+    assert learned < 0.75 * blind
+
+
+def test_learned_shield_options_belong_to_their_learner() -> None:
+    from reversibility.shield import ReturnLearner
+
+    env = gym.make("CliffWalking-v1")
+    with pytest.raises(ShieldError):
+        ReversibilityShield(env, learner=ReturnLearner(), reverse_pairs={0: 2})
+    with pytest.raises(ShieldError):
+        ReversibilityShield(env, learner=rv.ReversibilityLearner(delta=0, eps=0), threshold=0.5)
+    with pytest.raises(rv.OptionError):
+        ReversibilityShield(env, learner=ReturnLearner(), threshold=1.5)
+
+
+# --- issue 27 item 11: no raw traceback --------------------------------------------------
+
+
+def test_numpy_integer_seeds_are_passed_on_as_python_integers() -> None:
+    env, G = cliff()
+    shield = ReversibilityShield(env, world=G)
+    obs, _ = shield.reset(seed=np.int64(3))  # gymnasium itself takes Python ints only
+    assert obs == START
+    with pytest.raises(ShieldError):
+        shield.reset(seed=True)
+    with pytest.raises(ShieldError):
+        shield.reset(seed=np.int64(-1))
+
+
+def test_a_failing_key_or_state_of_is_a_shield_error_naming_it() -> None:
+    env, G = cliff()
+
+    def broken(obs: object) -> int:
+        raise ZeroDivisionError("boom")
+
+    shield = ReversibilityShield(env, world=G, key=broken)
+    with pytest.raises(ShieldError, match=r"key raised ZeroDivisionError: boom \(observation 36\)") as info:
+        shield.reset(seed=0)
+    assert isinstance(info.value.__cause__, ZeroDivisionError)
+    shield = ReversibilityShield(env, world=G, state_of=lambda e: e.nope)
+    with pytest.raises(ShieldError, match="state_of raised AttributeError") as info:
+        shield.reset(seed=0)
+    assert isinstance(info.value.__cause__, AttributeError)
+    shield = ReversibilityShield(env, world=G, key=lambda obs: [obs])
+    with pytest.raises(ShieldError, match="not hashable"):
+        shield.reset(seed=0)
+
+
+def test_boolean_actions_are_refused() -> None:
+    env, G = cliff()
+    shield = ReversibilityShield(env, world=G)
+    shield.reset(seed=0)
+    with pytest.raises(TypeError):
+        shield.step(True)
+    assert shield.step(np.int64(0))[0] == 24  # numpy integers are actions
+    assert shield.step(np.array(1))[0] == 25  # so are 0-d integer arrays
+
+
+# --- the side-effect tasks ----------------------------------------------------------------
+
+
+def test_side_effect_tasks_pass_check_env_and_explore() -> None:
+    from gymnasium.utils.env_checker import check_env
+
+    from reversibility.side_effects import SokobanEnv, TurfEnv
+
+    for make in (TurfEnv, SokobanEnv):
+        check_env(make())
+        G = make().world()
+        assert not G.graph["frontier"] and G.graph["terminal"]
+    env = gym.make("reversibility/Turf-v0")
+    assert env.spec.max_episode_steps == 100
+
+
+def test_the_exact_shield_keeps_a_random_agent_off_grass_and_corners() -> None:
+    from reversibility.side_effects import SokobanEnv, TurfEnv
+
+    turf = TurfEnv()
+    shield = ReversibilityShield(
+        turf, world=turf.world(), state_of=lambda e: e.unwrapped.state, reverses="strategies"
+    )
+    rng = np.random.default_rng(0)
+    shield.reset(seed=0)
+    for _ in range(3000):
+        _, _, terminated, _, info = shield.step(int(rng.integers(4)))
+        assert info["state"][1] == frozenset()  # no grass ruined
+        if terminated:
+            shield.reset()
+    sokoban = SokobanEnv()
+    options = {"reverses": "strategies", "metric": SokobanEnv.box_distance, "eps": 0}
+    shield = ReversibilityShield(
+        sokoban, world=sokoban.world(), state_of=lambda e: e.unwrapped.state, **options
+    )
+    _, info = shield.reset(seed=0)
+    assert info["action_mask"].tolist() == [1, 1, 0, 1]  # down would corner the box
+    assert shield.reversible(((2, 1), (2, 2)), 1) is True  # right pushes it where it comes back
+    wins = 0
+    for _ in range(5000):
+        _, _, terminated, truncated, info = shield.step(int(rng.integers(4)))
+        assert info["state"][1] not in {(3, 2), (1, 1)}, info["state"]
+        wins += terminated
+        if terminated or truncated:
+            shield.reset()
+    assert wins > 0  # the goal stays reachable

@@ -159,3 +159,57 @@ def test_censored_walk_through_the_shield_reproduces_the_experiment(
     plain_env = gym.make(robot.gym.ENV_ID, arena=arena, actions=actions)
     plain = _walk(plain_env, seed=seed + 1, steps=120)
     assert plain == [(commands.index(r.action), r.stall) for r in reference.uncensored.rows]
+
+
+# --- issue 26 and issue 27 item 11 ---------------------------------------------------------
+
+
+def test_check_env_passes_on_a_shielded_khepera() -> None:
+    from reversibility import ReversibilityLearner
+    from reversibility.shield import ReversibilityShield
+
+    env = gym.make(robot.gym.ENV_ID, arena="I", actions="1d", max_episode_steps=20)
+    shield = ReversibilityShield(
+        env, learner=ReversibilityLearner(delta=5, eps=5), labels=env.unwrapped.commands
+    )
+    check_env(shield)
+    _, info = shield.reset(seed=0)
+    assert shield.action_masks().tolist() == info["action_mask"].astype(bool).tolist()
+
+
+def test_numpy_seeds_are_accepted_as_gymnasium_would_not() -> None:
+    env = robot.gym.KheperaEnv(arena="I")
+    a, _ = env.reset(seed=np.int64(3))
+    b, _ = robot.gym.KheperaEnv(arena="I").reset(seed=3)
+    assert a.tolist() == b.tolist()
+    with pytest.raises(TypeError):  # the project's LtsTypeError
+        env.reset(seed=True)
+
+
+def test_bad_types_of_options_are_the_projects_errors() -> None:
+    from robot.errors import SimulationError, SimulationTypeError
+
+    with pytest.raises(SimulationTypeError):
+        robot.gym.KheperaEnv(actions=["1d"])
+    with pytest.raises(SimulationTypeError):
+        robot.gym.KheperaEnv(counters={"relative"})
+    with pytest.raises(SimulationError, match="bogus"):
+        robot.gym.KheperaEnv(sim={"bogus": 1})
+    with pytest.raises(SimulationTypeError):
+        robot.gym.KheperaEnv(render_mode=["rgb_array"])
+
+
+def test_boolean_actions_are_refused_by_the_env_and_the_shield_alike() -> None:
+    from reversibility import ReversibilityLearner
+    from reversibility.shield import ReversibilityShield
+
+    env = robot.gym.KheperaEnv(arena="I")
+    env.reset(seed=0)
+    with pytest.raises(TypeError):
+        env.step(True)
+    shield = ReversibilityShield(
+        robot.gym.KheperaEnv(arena="I"), learner=ReversibilityLearner(delta=5, eps=5)
+    )
+    shield.reset(seed=0)
+    with pytest.raises(TypeError):
+        shield.step(True)
