@@ -275,6 +275,13 @@ def _classify_options(d: Definition) -> dict[str, Any]:
     }
 
 
+def _keywords(cls: type) -> set[str]:
+    """The parameters of ``cls``'s constructor."""
+    import inspect
+
+    return set(inspect.signature(cls.__init__).parameters) - {"self"}  # type: ignore[misc]
+
+
 class ReversibilityShield(gymnasium.Wrapper, RecordConstructorArgs):  # type: ignore[misc]
     """Mask the actions of a Discrete environment that are not known to be reversible.
 
@@ -346,6 +353,15 @@ class ReversibilityShield(gymnasium.Wrapper, RecordConstructorArgs):  # type: ig
             if (world is None) == (learner is None):
                 raise ShieldError("give exactly one of world= (exact) and learner= (learned)")
             cls = ExactShield if world is not None else LearnedShield
+            accepted = _keywords(cls)
+            foreign = sorted(k for k in kwargs if k not in accepted)
+            if foreign:
+                other = LearnedShield if cls is ExactShield else ExactShield
+                raise ShieldTypeError(
+                    f"{', '.join(f'{k}=' for k in foreign)} is not an option of the "
+                    f"{cls.__name__} (those of the {other.__name__} are not either); "
+                    f"its options are {sorted(accepted - {'env'})}"
+                )
         return super().__new__(cls)
 
     # --- what both shields share --------------------------------------------------------
@@ -1053,7 +1069,7 @@ class ReturnLearner:
         return self._version
 
     def _id(self, s: Hashable) -> int:
-        i = self._states.get(s)
+        i = self._states.get(require_hashable(s, "state"))
         if i is None:
             i = self._states[require_hashable(s, "state")] = len(self._states)
         return i

@@ -20,6 +20,7 @@ from collections.abc import Callable
 from typing import Any
 
 import networkx as nx
+import numpy as np
 import pytest
 from hypothesis import strategies as st
 
@@ -43,6 +44,7 @@ import reversibility.probability
 import reversibility.returns
 import reversibility.reversals
 import reversibility.shield
+import reversibility.side_effects
 import reversibility.testing
 from lts.metrics import manhattan
 from reversibility import Reversibility, ReversibilityLearner, ReversibilityModel
@@ -79,6 +81,7 @@ MODULES = [
     reversibility.returns,
     reversibility.reversals,
     reversibility.shield,
+    reversibility.side_effects,
     reversibility.testing,
 ]
 
@@ -111,6 +114,15 @@ def _env_world() -> tuple[Any, nx.MultiDiGraph]:
 def _shield(**options: Any) -> Any:
     env, world = _env_world()
     return reversibility.shield.ReversibilityShield(env, world=world, **options)
+
+
+def _shield_of(world: nx.MultiDiGraph) -> Any:
+    return reversibility.shield.ReversibilityShield(_env_world()[0], world=world)
+
+
+def _return_shield(**options: Any) -> Any:
+    options.setdefault("learner", reversibility.shield.ReturnLearner())
+    return reversibility.shield.ReversibilityShield(_env_world()[0], **options)
 
 
 def _learner(**options: Any) -> ReversibilityLearner:
@@ -163,6 +175,7 @@ NO_BAD_VALUES = {
     "reversibility.testing.ReversibilityMachine.distance": "any two values compare (0 or 1)",
     "reversibility.testing.ReversibilityMachine.snapshot": "abstract (NotImplementedError)",
     "reversibility.testing.equality": "any two values compare (0 or 1)",
+    "reversibility.side_effects.GridEnv.world": "takes no parameters",
 }
 
 # Public callables known to accept bad values, each with the strict xfail test
@@ -778,11 +791,86 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
     "reversibility.shield.ReversibilityShield.reset": [
         ("seed a string", lambda: _shield().reset(seed="x"), TYPE),
         ("seed negative", lambda: _shield().reset(seed=-1), VALUE),
+        ("seed a bool", lambda: _shield().reset(seed=True), TYPE),
+        ("seed a negative numpy integer", lambda: _shield().reset(seed=np.int64(-1)), VALUE),
     ],
     "reversibility.shield.ReversibilityShield.step": [
         ("action a string", lambda: (s := _shield(), s.reset(seed=0), s.step("x")), TYPE),
         ("action None", lambda: (s := _shield(), s.reset(seed=0), s.step(None)), TYPE),
         ("action out of range", lambda: (s := _shield(), s.reset(seed=0), s.step(9)), VALUE),
+        ("action a bool", lambda: (s := _shield(), s.reset(seed=0), s.step(True)), TYPE),
+        ("before reset", lambda: _shield().step(0), VALUE),
+    ],
+    "reversibility.shield.ReversibilityShield.action_masks": [
+        ("before reset", lambda: _shield().action_masks(), VALUE),
+    ],
+    "reversibility.shield.ExactShield": [
+        ("env None", lambda: reversibility.shield.ExactShield(None, world=G), TYPE),
+        ("world None", lambda: reversibility.shield.ExactShield(_env_world()[0], world=None), VALUE),
+        ("unknown a bool", lambda: _shield(unknown=True), TYPE),
+        ("unknown unknown", lambda: _shield(unknown="ignore"), VALUE),
+        ("threshold 2", lambda: _shield(threshold=2.0), VALUE),
+        ("threshold with actions", lambda: _shield(reverses="actions", threshold=0.5), VALUE),
+        ("world of other actions", lambda: _shield_of(lts.from_transitions([(0, "x", 0)])), VALUE),
+        ("world without the start", lambda: _shield_of(G).reset(seed=0), VALUE),
+        ("a key that raises", lambda: _shield(key=lambda o: 1 / 0).reset(seed=0), VALUE),
+        ("a state_of that raises", lambda: _shield(state_of=lambda e: e.x).reset(seed=0), VALUE),
+        ("a key giving a list", lambda: _shield(key=lambda o: [o]).reset(seed=0), TYPE),
+    ],
+    "reversibility.shield.ExactShield.mask": [
+        ("unhashable state", lambda: _shield().mask({}), TYPE),
+        ("state not in the world", lambda: _shield().mask("nowhere"), VALUE),
+    ],
+    "reversibility.shield.LearnedShield": [
+        ("learner a world", lambda: _return_shield(learner=G), TYPE),
+        ("learn None", lambda: _return_shield(learn=None), TYPE),
+        ("unknown unknown", lambda: _return_shield(unknown="error"), VALUE),
+        ("threshold for the paper's", lambda: _return_shield(learner=_learner(), threshold=0.5), VALUE),
+        ("reverse_pairs for returns", lambda: _return_shield(reverse_pairs={0: 2}), VALUE),
+        ("threshold a string", lambda: _return_shield(threshold="0.9"), TYPE),
+        ("seed a bool", lambda: _return_shield(seed=True), TYPE),
+    ],
+    "reversibility.shield.LearnedShield.mask": [
+        ("unhashable state", lambda: _return_shield().mask([1]), TYPE),
+    ],
+    "reversibility.shield.ReturnLearner": [
+        ("confidence 1", lambda: reversibility.shield.ReturnLearner(confidence=1.0), VALUE),
+        ("confidence a string", lambda: reversibility.shield.ReturnLearner(confidence="x"), TYPE),
+        ("confidence nan", lambda: reversibility.shield.ReturnLearner(confidence=NAN), VALUE),
+    ],
+    "reversibility.shield.ReturnLearner.observe": [
+        ("unhashable state", lambda: reversibility.shield.ReturnLearner().observe([0], 0, 1), TYPE),
+        ("terminated a string", lambda: reversibility.shield.ReturnLearner().observe(0, 0, 1, terminated="no"), TYPE),
+    ],
+    "reversibility.shield.ReturnLearner.bounds": [
+        ("unhashable action", lambda: reversibility.shield.ReturnLearner().bounds(0, [0]), TYPE),
+    ],
+    # side_effects
+    "reversibility.side_effects.GridEnv": [
+        ("layout a string", lambda: reversibility.side_effects.GridEnv("#A#"), TYPE),
+        ("layout without a goal", lambda: reversibility.side_effects.GridEnv(["###", "#A#", "###"]), VALUE),
+    ],
+    "reversibility.side_effects.GridEnv.successors": [
+        ("not a state", lambda: reversibility.side_effects.SokobanEnv().successors(3), TYPE),
+        ("box in a wall", lambda: reversibility.side_effects.SokobanEnv().successors(((1, 2), (0, 0))), VALUE),
+    ],
+    "reversibility.side_effects.GridEnv.reset": [
+        ("seed a bool", lambda: reversibility.side_effects.TurfEnv().reset(seed=True), TYPE),
+        ("seed -1", lambda: reversibility.side_effects.TurfEnv().reset(seed=-1), VALUE),
+    ],
+    "reversibility.side_effects.GridEnv.step": [
+        ("before reset", lambda: reversibility.side_effects.TurfEnv().step(0), VALUE),
+        ("a bool", lambda: (e := reversibility.side_effects.TurfEnv(), e.reset(), e.step(True)), TYPE),
+        ("out of range", lambda: (e := reversibility.side_effects.TurfEnv(), e.reset(), e.step(4)), VALUE),
+    ],
+    "reversibility.side_effects.TurfEnv": [
+        ("an unknown cell", lambda: reversibility.side_effects.TurfEnv(["###", "#A?G", "###"]), VALUE),
+    ],
+    "reversibility.side_effects.SokobanEnv": [
+        ("no box", lambda: reversibility.side_effects.SokobanEnv(["####", "#AG#", "####"]), VALUE),
+    ],
+    "reversibility.side_effects.SokobanEnv.box_distance": [
+        ("not states", lambda: reversibility.side_effects.SokobanEnv.box_distance(1, 2), TYPE),
     ],
     "reversibility.shield.default_key": [
         ("unhashable", lambda: reversibility.shield.default_key({}), TYPE),

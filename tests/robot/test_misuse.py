@@ -473,14 +473,22 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
         ("unknown counters", lambda: gym.KheperaEnv("I", counters="x"), VALUE),
         ("unknown render mode", lambda: gym.KheperaEnv("I", render_mode="x"), VALUE),
         ("sim an int", lambda: gym.KheperaEnv("I", sim=5), TYPE),
+        ("actions a list", lambda: gym.KheperaEnv("I", ["1d"]), TYPE),
+        ("counters a set", lambda: gym.KheperaEnv("I", counters={"relative"}), TYPE),
+        ("render mode a list", lambda: gym.KheperaEnv("I", render_mode=["rgb_array"]), TYPE),
+        ("sim an unknown option", lambda: gym.KheperaEnv("I", sim={"bogus": 1}), VALUE),
     ],
     "robot.gym.KheperaEnv.reset": [
         ("negative seed", lambda: ENV.reset(seed=-1), VALUE),
         ("string seed", lambda: ENV.reset(seed="x"), TYPE),
+        ("bool seed", lambda: ENV.reset(seed=True), TYPE),
+        ("negative numpy seed", lambda: ENV.reset(seed=np.int64(-1)), VALUE),
     ],
     "robot.gym.KheperaEnv.step": [
         ("out of range", lambda: ENV.step(99), VALUE),
         ("a string", lambda: ENV.step("x"), TYPE),
+        ("a bool", lambda: (ENV.reset(seed=0), ENV.step(True)), TYPE),
+        ("a numpy bool", lambda: (ENV.reset(seed=0), ENV.step(np.bool_(True))), TYPE),
     ],
     # robot.infrared
     "robot.infrared.InfraredSensors": [
