@@ -1035,7 +1035,7 @@ class ReturnLearner:
     """
 
     #: Sweeps of value iteration per bound, at most.
-    max_sweeps = 50
+    max_sweeps = 30
 
     def __init__(self, *, confidence: float = DEFAULT_CONFIDENCE) -> None:
         if isinstance(confidence, bool) or not isinstance(confidence, int | float):
@@ -1051,7 +1051,7 @@ class ReturnLearner:
         self._samples = 0
         self._version = 0
         self._arrays: Any = None
-        self._cache: dict[int, tuple[int, dict[Hashable, tuple[float, float]]]] = {}
+        self._cache: dict[int, tuple[int, bool, dict[Hashable, tuple[float, float]]]] = {}
 
     def __len__(self) -> int:
         """The number of steps counted."""
@@ -1122,7 +1122,7 @@ class ReturnLearner:
             self._next = max(self._samples + 1, math.ceil(self._samples * _LADDER))
             self._version += 1
 
-    def bounds(self, s: Hashable, a: Hashable) -> tuple[float, float] | None:
+    def bounds(self, s: Hashable, a: Hashable, *, lower: bool = True) -> tuple[float, float] | None:
         """Lower and upper bounds of the probability of getting back to ``s`` after ``a``.
 
         Parameters
@@ -1131,6 +1131,10 @@ class ReturnLearner:
             The state.
         a : hashable
             The action's label.
+        lower : bool
+            Whether to compute the lower bound (``False``: ``0.0`` stands for
+            it, which is sound and costs nothing; a shield that allows what it
+            does not know needs only the upper bound).
 
         Returns
         -------
@@ -1152,12 +1156,13 @@ class ReturnLearner:
         pair = (g, a)
         if pair not in self._counts:
             return (1.0, 1.0) if pair in self._goal_counts else None
+        _require_bool("lower", lower)
         cached = self._cache.get(g)
-        if cached is None or cached[0] != self._version:
+        if cached is None or cached[0] != self._version or (lower and not cached[1]):
             if len(self._cache) >= _CACHE_LIMIT:
                 self._cache.clear()
-            cached = self._cache[g] = (self._version, self._solve(g))
-        return cached[1][a]
+            cached = self._cache[g] = (self._version, lower, self._solve(g, lower=lower))
+        return cached[2][a]
 
     def _build(self) -> Any:
         """The counts as padded arrays: outcome ids, interval bounds, pair sources."""
@@ -1193,14 +1198,14 @@ class ReturnLearner:
         terminal[list(self._terminal)] = True
         return pairs, out, lo, hi, unseen, src, has_pairs, terminal
 
-    def _solve(self, g: int) -> dict[Hashable, tuple[float, float]]:
+    def _solve(self, g: int, *, lower: bool) -> dict[Hashable, tuple[float, float]]:
         """Bounds of every counted pair of state ``g`` on returning to ``g``."""
         if self._arrays is None or self._arrays[0] != self._version:
             self._arrays = (self._version, self._build())
         pairs, out, lo, hi, unseen, src, has_pairs, terminal = self._arrays[1]
         n_states = len(has_pairs)
-        results = {}
-        for optimistic in (False, True):
+        results = {False: np.zeros(len(pairs))}
+        for optimistic in (False, True) if lower else (True,):
             # Both iterations are sound after any number of sweeps: the lower
             # bound rises from 0, the upper one falls from 1.
             fill = 1.0 if optimistic else 0.0
@@ -1423,7 +1428,8 @@ class LearnedShield(ReversibilityShield):
         if self._tests is not None:
             return self._tests.verdict(state, i)
         assert isinstance(self.learner, ReturnLearner) and self.threshold is not None
-        b = self.learner.bounds(state, self.labels[i])
+        # Allowing what it does not know, the shield needs only the upper bound.
+        b = self.learner.bounds(state, self.labels[i], lower=self.unknown == "cautious")
         if b is None:
             return None
         low, high = b
