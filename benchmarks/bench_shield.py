@@ -305,7 +305,6 @@ def shielded(name: str, env: Any, shield: str, S: Setting, seed: int) -> Any:
     return env
 
 
-
 def run(name: str, shield: str, seed: int, task: Task) -> dict[str, Any]:
     """Train one Q-learner; returns the counts and the per-episode curves."""
     S = setting(name)
@@ -470,11 +469,20 @@ def ppo_env(name: str) -> tuple[Any, Setting]:
     if name.startswith("MiniGrid"):
         import minigrid  # noqa: F401  (registers the ids)
 
-        G = explore_minigrid(gym.make("MiniGrid-LavaGapS6-v0"), seed=MINIGRID_LAYOUT_SEED, n_actions=3)
+        G = explore_minigrid(
+            gym.make("MiniGrid-LavaGapS6-v0"), seed=MINIGRID_LAYOUT_SEED, n_actions=3
+        )
         S = setting(name)
-        S = Setting(G, S.world_state, S.learner_key, S.reverse_pairs,
-                    frozenset(t for _, t, d in G.edges(data=True) if d["reward"] > 0),
-                    S.hazard, S.delta, S.eps)
+        S = Setting(
+            G,
+            S.world_state,
+            S.learner_key,
+            S.reverse_pairs,
+            frozenset(t for _, t, d in G.edges(data=True) if d["reward"] > 0),
+            S.hazard,
+            S.delta,
+            S.eps,
+        )
         env = MiniGridMoves(gym.make("MiniGrid-LavaGapS6-v0"), sorted(G))
         return env, S
     task = TASKS[name]
@@ -514,7 +522,9 @@ def run_ppo(name: str, method: str, seed: int, steps: int) -> dict[str, Any]:
             if method == "none":
                 a, _ = model.predict(obs, deterministic=True)
             else:
-                a, _ = model.predict(obs, deterministic=True, action_masks=counter.get_wrapper_attr("action_masks")())
+                a, _ = model.predict(
+                    obs, deterministic=True, action_masks=counter.get_wrapper_attr("action_masks")()
+                )
             obs, _, terminated, truncated, _ = counter.step(int(a))
             done = terminated or truncated
     evals = counter.returns[n_train:]

@@ -54,13 +54,17 @@ def encode(space: spaces.Space, obs: Any) -> np.ndarray:
 
 
 def _mlp(n_in: int, n_out: int) -> nn.Module:
-    return nn.Sequential(nn.Linear(n_in, 64), nn.ReLU(), nn.Linear(64, 64), nn.ReLU(), nn.Linear(64, n_out))
+    return nn.Sequential(
+        nn.Linear(n_in, 64), nn.ReLU(), nn.Linear(64, 64), nn.ReLU(), nn.Linear(64, n_out)
+    )
 
 
 class RAC(gym.Wrapper, gym.utils.RecordConstructorArgs):
-    """Reversibility-Aware Control as an action mask (``action_masks()``, ``info["action_mask"]``)."""
+    """Reversibility-Aware Control as a mask: ``action_masks()`` and ``info["action_mask"]``."""
 
-    def __init__(self, env: gym.Env, *, seed: int = 0, beta: float = BETA, window: int = WINDOW) -> None:
+    def __init__(
+        self, env: gym.Env, *, seed: int = 0, beta: float = BETA, window: int = WINDOW
+    ) -> None:
         gym.utils.RecordConstructorArgs.__init__(self, seed=seed, beta=beta, window=window)
         super().__init__(env)
         torch.manual_seed(seed)

@@ -42,6 +42,7 @@ This module imports Gymnasium; ``import reversibility`` does not import it.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable, Hashable, Iterable, Mapping, Sequence
 from typing import Any, SupportsFloat
@@ -282,7 +283,7 @@ def _keywords(cls: type) -> set[str]:
     return set(inspect.signature(cls.__init__).parameters) - {"self"}  # type: ignore[misc]
 
 
-class ReversibilityShield(gymnasium.Wrapper, RecordConstructorArgs):  # type: ignore[misc]
+class ReversibilityShield(gymnasium.Wrapper, RecordConstructorArgs):
     """Mask the actions of a Discrete environment that are not known to be reversible.
 
     The protocol both shields implement. Called as a constructor it builds
@@ -472,9 +473,9 @@ class ReversibilityShield(gymnasium.Wrapper, RecordConstructorArgs):  # type: ig
     def _read(self, obs: Any) -> Hashable:
         """The state after ``obs``: ``state_of(env)`` or ``key(obs)``, errors named and chained."""
         if self._state_of is not None:
-            which, read = "state_of", lambda: self._state_of(self.env)  # type: ignore[misc]
+            which, read = "state_of", lambda: self._state_of(self.env)
         elif self._key is not None:
-            which, read = "key", lambda: self._key(obs)  # type: ignore[misc]
+            which, read = "key", lambda: self._key(obs)
         else:
             return default_key(obs)
         try:
@@ -536,7 +537,7 @@ class ReversibilityShield(gymnasium.Wrapper, RecordConstructorArgs):  # type: ig
         raise NotImplementedError  # pragma: no cover - each shield answers
 
     def reversible(self, state: Hashable, action: Any) -> bool | None:
-        """Whether the shield calls ``action`` in ``state`` reversible; ``None`` if it does not know.
+        """Whether the shield calls ``action`` in ``state`` reversible (``None``: it does not know).
 
         Parameters
         ----------
@@ -883,7 +884,7 @@ the world (...)
         return row.copy(), False
 
     def _not_in_world(self, state: Hashable, *, context: str = "") -> str:
-        some = ", ".join(repr(s) for _, s in zip(range(3), self.world))
+        some = ", ".join(repr(s) for s in itertools.islice(self.world, 3))
         return (
             f"{context or 'state'} {state!r}, which is not a state of the world ({some}, …: "
             f"{self.world.number_of_nodes()} states); key=/state_of= must give the world's "
@@ -1258,7 +1259,7 @@ def _interval_values(
     rest = np.clip(1.0 - low.sum(axis=1), 0.0, None)
     before = np.cumsum(room, axis=1) - room
     extra = np.clip(rest[:, None] - before, 0.0, room)
-    return np.clip(((low + extra) * v).sum(axis=1), 0.0, 1.0)  # type: ignore[no-any-return]
+    return np.clip(((low + extra) * v).sum(axis=1), 0.0, 1.0)
 
 
 class LearnedShield(ReversibilityShield):
@@ -1422,7 +1423,10 @@ class LearnedShield(ReversibilityShield):
         self._cache_version: Any = None
 
     def _version(self) -> Any:
-        return self._tests.version if self._tests is not None else self.learner.version
+        if self._tests is not None:
+            return self._tests.version
+        assert isinstance(self.learner, ReturnLearner)
+        return self.learner.version
 
     def _verdict(self, state: Hashable, i: int) -> bool | None:
         if self._tests is not None:

@@ -172,7 +172,7 @@ class GridEnv(gymnasium.Env[npt.NDArray[np.int8], np.int64]):
 
     def _agent(self, state: Any) -> Cell:
         """The agent's cell in ``state``."""
-        return state[0]  # type: ignore[no-any-return]
+        return state[0]
 
     def _marks(self, state: Any) -> Iterator[Cell]:
         """The cells of the second observation plane."""
@@ -241,7 +241,7 @@ class GridEnv(gymnasium.Env[npt.NDArray[np.int8], np.int64]):
         (60, 6)
         """
         G = lts.explore(self._initial(), self.successors)
-        for s, t, a, data in G.edges(keys=True, data=True):
+        for s, _, a, data in G.edges(keys=True, data=True):
             data["reward"] = self._move(s, a)[1]
             data["prob"] = 1.0
         G.graph["terminal"] = frozenset(s for s in G if self._agent(s) == self._goal)

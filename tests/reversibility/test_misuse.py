@@ -806,7 +806,11 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
     ],
     "reversibility.shield.ExactShield": [
         ("env None", lambda: reversibility.shield.ExactShield(None, world=G), TYPE),
-        ("world None", lambda: reversibility.shield.ExactShield(_env_world()[0], world=None), VALUE),
+        (
+            "world None",
+            lambda: reversibility.shield.ExactShield(_env_world()[0], world=None),
+            VALUE,
+        ),
         ("unknown a bool", lambda: _shield(unknown=True), TYPE),
         ("unknown unknown", lambda: _shield(unknown="ignore"), VALUE),
         ("threshold 2", lambda: _shield(threshold=2.0), VALUE),
@@ -825,7 +829,11 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
         ("learner a world", lambda: _return_shield(learner=G), TYPE),
         ("learn None", lambda: _return_shield(learn=None), TYPE),
         ("unknown unknown", lambda: _return_shield(unknown="error"), VALUE),
-        ("threshold for the paper's", lambda: _return_shield(learner=_learner(), threshold=0.5), VALUE),
+        (
+            "threshold for the paper's",
+            lambda: _return_shield(learner=_learner(), threshold=0.5),
+            VALUE,
+        ),
         ("reverse_pairs for returns", lambda: _return_shield(reverse_pairs={0: 2}), VALUE),
         ("threshold a string", lambda: _return_shield(threshold="0.9"), TYPE),
         ("seed a bool", lambda: _return_shield(seed=True), TYPE),
@@ -840,7 +848,11 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
     ],
     "reversibility.shield.ReturnLearner.observe": [
         ("unhashable state", lambda: reversibility.shield.ReturnLearner().observe([0], 0, 1), TYPE),
-        ("terminated a string", lambda: reversibility.shield.ReturnLearner().observe(0, 0, 1, terminated="no"), TYPE),
+        (
+            "terminated a string",
+            lambda: reversibility.shield.ReturnLearner().observe(0, 0, 1, terminated="no"),
+            TYPE,
+        ),
     ],
     "reversibility.shield.ReturnLearner.bounds": [
         ("unhashable action", lambda: reversibility.shield.ReturnLearner().bounds(0, [0]), TYPE),
@@ -848,11 +860,19 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
     # side_effects
     "reversibility.side_effects.GridEnv": [
         ("layout a string", lambda: reversibility.side_effects.GridEnv("#A#"), TYPE),
-        ("layout without a goal", lambda: reversibility.side_effects.GridEnv(["###", "#A#", "###"]), VALUE),
+        (
+            "layout without a goal",
+            lambda: reversibility.side_effects.GridEnv(["###", "#A#", "###"]),
+            VALUE,
+        ),
     ],
     "reversibility.side_effects.GridEnv.successors": [
         ("not a state", lambda: reversibility.side_effects.SokobanEnv().successors(3), TYPE),
-        ("box in a wall", lambda: reversibility.side_effects.SokobanEnv().successors(((1, 2), (0, 0))), VALUE),
+        (
+            "box in a wall",
+            lambda: reversibility.side_effects.SokobanEnv().successors(((1, 2), (0, 0))),
+            VALUE,
+        ),
     ],
     "reversibility.side_effects.GridEnv.reset": [
         ("seed a bool", lambda: reversibility.side_effects.TurfEnv().reset(seed=True), TYPE),
@@ -860,11 +880,23 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
     ],
     "reversibility.side_effects.GridEnv.step": [
         ("before reset", lambda: reversibility.side_effects.TurfEnv().step(0), VALUE),
-        ("a bool", lambda: (e := reversibility.side_effects.TurfEnv(), e.reset(), e.step(True)), TYPE),
-        ("out of range", lambda: (e := reversibility.side_effects.TurfEnv(), e.reset(), e.step(4)), VALUE),
+        (
+            "a bool",
+            lambda: (e := reversibility.side_effects.TurfEnv(), e.reset(), e.step(True)),
+            TYPE,
+        ),
+        (
+            "out of range",
+            lambda: (e := reversibility.side_effects.TurfEnv(), e.reset(), e.step(4)),
+            VALUE,
+        ),
     ],
     "reversibility.side_effects.TurfEnv": [
-        ("an unknown cell", lambda: reversibility.side_effects.TurfEnv(["###", "#A?G", "###"]), VALUE),
+        (
+            "an unknown cell",
+            lambda: reversibility.side_effects.TurfEnv(["###", "#A?G", "###"]),
+            VALUE,
+        ),
     ],
     "reversibility.side_effects.SokobanEnv": [
         ("no box", lambda: reversibility.side_effects.SokobanEnv(["####", "#AG#", "####"]), VALUE),

@@ -554,7 +554,9 @@ def test_a_failing_key_or_state_of_is_a_shield_error_naming_it() -> None:
         raise ZeroDivisionError("boom")
 
     shield = ReversibilityShield(env, world=G, key=broken)
-    with pytest.raises(ShieldError, match=r"key raised ZeroDivisionError: boom \(observation 36\)") as info:
+    with pytest.raises(
+        ShieldError, match=r"key raised ZeroDivisionError: boom \(observation 36\)"
+    ) as info:
         shield.reset(seed=0)
     assert isinstance(info.value.__cause__, ZeroDivisionError)
     shield = ReversibilityShield(env, world=G, state_of=lambda e: e.nope)
