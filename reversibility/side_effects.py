@@ -118,10 +118,12 @@ class GridEnv(gymnasium.Env[npt.NDArray[np.int8], np.int64]):
 
     Attributes
     ----------
-    state : hashable
-        The current state (``None`` before :meth:`reset`).
     layout : tuple of str
         As given.
+
+    Notes
+    -----
+    ``env.state`` is the current state (``None`` before :meth:`reset`).
 
     Raises
     ------
