@@ -1,14 +1,19 @@
-"""Safe exploration: tabular Q-learning with no shield, the exact shield and the learned shield.
+"""Safe exploration: learning with no shield, the exact shield, the learned shield (and RAC).
 
 Usage::
 
-    python benchmarks/bench_shield.py --out DIR [--seeds 5] [--quick] [--robot]
+    python benchmarks/bench_shield.py --out DIR [--seeds 5] [--quick] [--robot] [--tasks ...]
+    python benchmarks/bench_shield.py --out DIR --agent maskable-ppo [--seeds 2] [--steps N]
 
-For CliffWalking-v1, FrozenLake-v1 (8×8, slippery) and, when ``minigrid`` is
+For CliffWalking-v1, FrozenLake-v1 (8×8, slippery), the side-effect tasks
+Turf and Sokoban (:mod:`reversibility.side_effects`) and, when ``minigrid`` is
 installed (the ``minigrid`` extra), MiniGrid-LavaGapS6-v0, it trains an
 ε-greedy tabular Q-learner per seed three times — without a shield, with the
 exact :class:`~reversibility.shield.ReversibilityShield` and with the learned
-one — and counts during training
+one. With ``--agent maskable-ppo`` (the ``rl`` extra: sb3-contrib and
+PyTorch, CPU only) it trains PPO without a mask and MaskablePPO under the
+exact shield, the learned shield and the RAC baseline (``rac.py``), with the
+same seeds and step budget (:data:`PPO_STEPS`) for every method. It counts during training
 
 * *irreversible events*: steps whose ``(state, action)`` the exact world's
   classification, under the exact shield's definition, calls irreversible
@@ -17,9 +22,9 @@ one — and counts during training
 * the episode of the first success, and the final success rate (greedy
   episodes after training, shield on).
 
-It writes ``DIR/shield.json`` (``{"results": [{"env", "shield", "seeds",
-"episodes", "irreversible_events", "success_rate", …}]}``, means over
-seeds), ``DIR/shield.md`` (the tables) and the figures
+It writes ``DIR/shield.json`` (``{"results": [{"env", "agent", "shield",
+"seeds", "irreversible_events", "return", "success_rate", …}]}``, means over
+seeds), ``DIR/shield.md`` and ``DIR/shield-ppo.md`` (the tables) and the figures
 ``DIR/events.png`` and ``DIR/success.png``. With ``--robot`` it also runs the
 paper's censoring through the shield around ``reversibility/Khepera-v0`` and
 compares it with :func:`robot.experiment.run_experiment` (``DIR/robot.json``).
@@ -399,9 +404,10 @@ def _run(job: tuple[str, str, int, Task]) -> dict[str, Any]:
 # --- the MaskablePPO side-by-side ------------------------------------------------------
 
 #: Environment steps of training per task, the same for every method and seed.
-#: Chosen so that the whole side-by-side (5 tasks × 4 methods × 3 seeds) runs
-#: within about an hour on the two shared cores, where PPO collects 100-200
-#: steps a second (a third of the 30,000 of the first MaskablePPO trial).
+#: Chosen so that the whole side-by-side (5 tasks × 4 methods × 2 seeds) runs
+#: within about two hours on the two shared cores at nice 10, where PPO got
+#: 15-30 % of a core and collected 20-50 steps a second (a third of the
+#: 30,000 steps of the first MaskablePPO trial).
 PPO_STEPS = {
     "CliffWalking-v1": 10_000,
     "FrozenLake-v1 8x8 slippery": 10_000,
@@ -804,7 +810,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--agent", choices=AGENTS, default="q-learning")
     parser.add_argument("--tasks", nargs="*", default=None, help="a subset of the tasks")
     parser.add_argument("--steps", type=int, default=None, help="PPO steps (default PPO_STEPS)")
-    parser.add_argument("--seeds", type=int, default=None, help="default 5 (Q), 3 (PPO)")
+    parser.add_argument("--seeds", type=int, default=None, help="default 5 (Q), 2 (PPO)")
     parser.add_argument("--quick", action="store_true", help="a tenth of the episodes")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--robot", action="store_true", help="the censoring table, too")
@@ -813,7 +819,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     os.makedirs(args.out, exist_ok=True)
     if args.seeds is None:
-        args.seeds = 3 if args.agent == "maskable-ppo" else 5
+        args.seeds = 2 if args.agent == "maskable-ppo" else 5
     if args.agent == "maskable-ppo":
         ppo_table(args)
         return 0
