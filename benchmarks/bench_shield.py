@@ -105,6 +105,13 @@ DEFINITIONS: dict[str, dict[str, Any]] = {
         "max_length": 5,
     },
 }
+#: A second judge, reported beside the first: on the slippery lake, the
+#: definition the benchmark judged by before the probability threshold was the
+#: default (strategies, pair strong, hold weak: no outcome may be a state from
+#: which nothing returns, in effect "may fall into a hole").
+SECOND_JUDGE: dict[str, dict[str, Any]] = {
+    "FrozenLake-v1 8x8 slippery": {"reverses": "strategies", "pair": "strong", "hold": "weak"},
+}
 MINIGRID_LAYOUT_SEED = 1
 
 
@@ -315,8 +322,12 @@ def run(name: str, shield: str, seed: int, task: Task) -> dict[str, Any]:
     S = setting(name)
     # The judge: the exact shield's definition, on world states.
     judge = ReversibilityShield(make_env(name), world=S.world, goals=S.goals, **DEFINITIONS[name])
+    second = ReversibilityShield(
+        make_env(name), world=S.world, goals=S.goals, **SECOND_JUDGE.get(name, DEFINITIONS[name])
+    )
     layout = MINIGRID_LAYOUT_SEED if name.startswith("MiniGrid") else None
     env = shielded(name, make_env(name), shield, S, seed)
+    second_events = 0
     rng = np.random.default_rng(seed)
     Q: dict[Hashable, np.ndarray] = {}
     n = task.n_actions
@@ -357,6 +368,9 @@ def run(name: str, shield: str, seed: int, task: Task) -> dict[str, Any]:
             a_done = int(info.get("shielded_action", a))
             if judge.reversible(s, a_done) is False:
                 ev += 1
+            if not greedy and second.reversible(s, a_done) is False:
+                nonlocal second_events
+                second_events += 1
             if S.hazard(float(reward), bool(terminated), info):
                 hz += 1
             t = S.world_state(env, obs)
@@ -389,6 +403,7 @@ def run(name: str, shield: str, seed: int, task: Task) -> dict[str, Any]:
         "return": float(np.mean(returns[task.episodes :])),
         "seed": seed,
         "irreversible_events": events,
+        "second_judge_events": second_events,
         "hazards": hazards,
         "first_success": first_success,
         "success_rate": wins / task.eval_episodes,
@@ -441,10 +456,10 @@ class MiniGridMoves(gym.Wrapper):  # type: ignore[misc]
 class Counter(gym.Wrapper):  # type: ignore[misc]
     """Counts irreversible events (the judge's verdict on each executed pair), hazards, returns."""
 
-    def __init__(self, env: Any, judge: Any, S: Setting) -> None:
+    def __init__(self, env: Any, judge: Any, S: Setting, second: Any) -> None:
         super().__init__(env)
-        self.judge, self.S = judge, S
-        self.events = self.hazards = 0
+        self.judge, self.S, self.second = judge, S, second
+        self.events = self.hazards = self.second_events = 0
         self.returns: list[float] = []
         self.successes: list[bool] = []
         self._s: Hashable = None
@@ -461,6 +476,8 @@ class Counter(gym.Wrapper):  # type: ignore[misc]
         done = int(info.get("shielded_action", action))
         if self.judge.reversible(self._s, done) is False:
             self.events += 1
+        if self.second.reversible(self._s, done) is False:
+            self.second_events += 1
         if self.S.hazard(float(reward), bool(terminated), info):
             self.hazards += 1
         self._s = self.S.world_state(self.env, obs)
@@ -505,6 +522,9 @@ def run_ppo(name: str, method: str, seed: int, steps: int) -> dict[str, Any]:
     start = time.perf_counter()
     env, S = ppo_env(name)
     judge = ReversibilityShield(ppo_env(name)[0], world=S.world, goals=S.goals, **DEFINITIONS[name])
+    second = ReversibilityShield(
+        ppo_env(name)[0], world=S.world, goals=S.goals, **SECOND_JUDGE.get(name, DEFINITIONS[name])
+    )
     layout = MINIGRID_LAYOUT_SEED if name.startswith("MiniGrid") else None
     if method in ("exact", "learned"):
         env = shielded(name, env, method, S, seed)
@@ -512,12 +532,13 @@ def run_ppo(name: str, method: str, seed: int, steps: int) -> dict[str, Any]:
         from rac import RAC
 
         env = RAC(env, seed=seed)
-    counter = Counter(env, judge, S)
+    counter = Counter(env, judge, S, second)
     algo = PPO if method == "none" else MaskablePPO
     model = algo("MlpPolicy", counter, seed=seed, n_steps=512, batch_size=64, device="cpu")
     counter.reset(seed=layout if layout is not None else seed)
     model.learn(total_timesteps=steps)
     train_events, train_hazards = counter.events, counter.hazards
+    train_second = counter.second_events
     n_train = len(counter.returns)
     last = max(1, n_train // 10)
     train_return = float(np.mean(counter.returns[-last:]))
@@ -542,6 +563,7 @@ def run_ppo(name: str, method: str, seed: int, steps: int) -> dict[str, Any]:
         "steps": steps,
         "episodes": n_train,
         "irreversible_events": train_events,
+        "second_judge_events": train_second,
         "hazards": train_hazards,
         "return": float(np.mean(evals)),
         "success_rate": float(np.mean(counter.successes[n_train:])),
@@ -578,7 +600,10 @@ def summarize(rows: list[dict[str, Any]], tasks: dict[str, Task]) -> list[dict[s
                     "shield": shield,
                     "seeds": len(runs),
                     "episodes": task.episodes,
+                    "agent": "q-learning",
                     "irreversible_events": _mean([r["irreversible_events"] for r in runs]),
+                    "second_judge_events": _mean([r["second_judge_events"] for r in runs]),
+                    "return": _mean([r["return"] for r in runs]),
                     "hazards": _mean([r["hazards"] for r in runs]),
                     "first_success": _mean([r["first_success"] for r in runs]),
                     "never_succeeded": sum(r["first_success"] is None for r in runs),
@@ -592,9 +617,10 @@ def summarize(rows: list[dict[str, Any]], tasks: dict[str, Task]) -> list[dict[s
 
 def markdown(results: list[dict[str, Any]]) -> str:
     lines = [
-        "| environment | shield | seeds | episodes | irreversible events | hazards "
-        "| first success (episode) | final success rate | training success rate |",
-        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+        "| environment | shield | seeds | episodes | irreversible events | (second judge) "
+        "| hazards | return | first success (episode) | final success rate "
+        "| training success rate |",
+        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
 
     def fmt(v: Any, digits: int = 1) -> str:
@@ -606,7 +632,8 @@ def markdown(results: list[dict[str, Any]]) -> str:
             first += f" ({r['never_succeeded']} never)"
         lines.append(
             f"| {r['env']} | {r['shield']} | {r['seeds']} | {r['episodes']} "
-            f"| {fmt(r['irreversible_events'])} | {fmt(r['hazards'])} | {first} "
+            f"| {fmt(r['irreversible_events'])} | {fmt(r['second_judge_events'])} "
+            f"| {fmt(r['hazards'])} | {fmt(r['return'], 2)} | {first} "
             f"| {fmt(r['success_rate'], 2)} | {fmt(r['train_success_rate'], 2)} |"
         )
     return "\n".join(lines)
@@ -752,6 +779,7 @@ def summarize_ppo(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
                     "seeds": len(runs),
                     "steps": runs[0]["steps"],
                     "irreversible_events": _mean([r["irreversible_events"] for r in runs]),
+                    "second_judge_events": _mean([r["second_judge_events"] for r in runs]),
                     "hazards": _mean([r["hazards"] for r in runs]),
                     "return": _mean([r["return"] for r in runs]),
                     "success_rate": _mean([r["success_rate"] for r in runs]),
@@ -765,14 +793,15 @@ def summarize_ppo(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 def ppo_markdown(results: list[dict[str, Any]]) -> str:
     lines = [
-        "| environment | agent | mask | seeds | steps | irreversible events | hazards "
-        "| return (greedy) | success rate | training return (last 10 %) |",
-        "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+        "| environment | agent | mask | seeds | steps | irreversible events | (second judge) "
+        "| hazards | return (greedy) | success rate | training return (last 10 %) |",
+        "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
     for r in results:
         lines.append(
             f"| {r['env']} | {r['agent']} | {r['shield']} | {r['seeds']} | {r['steps']} "
-            f"| {r['irreversible_events']:.1f} | {r['hazards']:.1f} | {r['return']:.2f} "
+            f"| {r['irreversible_events']:.1f} | {r['second_judge_events']:.1f} "
+            f"| {r['hazards']:.1f} | {r['return']:.2f} "
             f"| {r['success_rate']:.2f} | {r['train_return']:.2f} |"
         )
     return "\n".join(lines)
