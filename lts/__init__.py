@@ -26,27 +26,36 @@ from lts.core import (
     pre,
     transitions,
 )
+from lts.drn import read_drn, write_drn
 from lts.errors import (
     BudgetExceeded,
     ExplorationError,
+    ExplorationInterrupted,
     LtsError,
     LtsFormatError,
     LtsTypeError,
+    OutcomeError,
+    OutcomeTypeError,
     ReversibilityError,
 )
-from lts.exploration import explore
+from lts.exploration import explore, explore_arrays
 from lts.gym import from_gymnasium
 from lts.labels import Path
 from lts.paths import DEFAULT_PATH_BUDGET, loops, path_closure, post_sequence
+from lts.prism import read_prism, write_prism
+from lts.storage import load, save
 
 __all__ = [
     "DEFAULT_PATH_BUDGET",
     "BudgetExceeded",
     "CompiledLTS",
     "ExplorationError",
+    "ExplorationInterrupted",
     "LtsError",
     "LtsFormatError",
     "LtsTypeError",
+    "OutcomeError",
+    "OutcomeTypeError",
     "Path",
     "ReversibilityError",
     "actions",
@@ -54,9 +63,11 @@ __all__ = [
     "compile",
     "enabled",
     "explore",
+    "explore_arrays",
     "from_gymnasium",
     "from_transitions",
     "is_deterministic",
+    "load",
     "loops",
     "metrics",
     "path_closure",
@@ -64,8 +75,13 @@ __all__ = [
     "post_sequence",
     "pre",
     "read_aut",
+    "read_drn",
+    "read_prism",
+    "save",
     "transitions",
     "write_aut",
+    "write_drn",
+    "write_prism",
 ]
 
 # ``lts.examples`` and ``lts.strategies`` (which imports Hypothesis) load on

@@ -51,6 +51,9 @@ from lts.compiled import CompiledLTS
 from lts.errors import LtsTypeError
 from lts.labels import Path
 from lts.metrics import Discrete, Manhattan, WeightedManhattan
+from reversibility._kernels import segment_all, segment_any
+from reversibility.definition import Definition
+from reversibility.errors import OptionTypeError
 from reversibility.model import ModelBase
 
 __all__ = ["classify_compiled"]
@@ -81,7 +84,13 @@ def _member(queries: IntArray, keys: IntArray) -> BoolArray:
     """
     if len(keys) == 0 or len(queries) == 0:
         return np.zeros(len(queries), dtype=bool)
-    keys = np.sort(keys)
+    return _member_sorted(queries, np.sort(keys))
+
+
+def _member_sorted(queries: IntArray, keys: IntArray) -> BoolArray:
+    """:func:`_member` with ``keys`` already sorted."""
+    if len(keys) == 0 or len(queries) == 0:
+        return np.zeros(len(queries), dtype=bool)
     i = np.searchsorted(keys, queries)
     i[i == len(keys)] = 0
     return np.asarray(keys[i] == queries)
@@ -99,14 +108,6 @@ def _unique_counts(keys: IntArray) -> tuple[IntArray, IntArray]:
     start = np.flatnonzero(np.concatenate(([True], keys[1:] != keys[:-1])))
     counts = np.diff(np.append(start, len(keys)))
     return keys[start], counts
-
-
-def _segment_any(values: BoolArray, starts: IntArray) -> BoolArray:
-    return np.logical_or.reduceat(values, starts) if len(values) else np.zeros(0, dtype=bool)
-
-
-def _segment_all(values: BoolArray, starts: IntArray) -> BoolArray:
-    return np.logical_and.reduceat(values, starts) if len(values) else np.zeros(0, dtype=bool)
 
 
 def _full_groups(group: IntArray, action: IntArray, size: IntArray, n_actions: int) -> BoolArray:
@@ -179,20 +180,42 @@ def _distances(C: CompiledLTS, metric: Any) -> _Distances | None:
 
 
 class Layout:
-    """Index arrays shared by both paths, each computed once and only when used."""
+    """Index arrays shared by both paths, each computed once and only when used.
+
+    The ``int64`` copies of the transitions and pairs are made on first use:
+    the fast path with exact returns reads the world's own ``int32`` arrays
+    in chunks and never needs them (their 16 bytes per transition would be
+    most of its peak).
+    """
 
     def __init__(self, C: CompiledLTS) -> None:
         self.C = C
         self.n = C.n_states
         self.k = max(C.n_actions, 1)
         self.m = C.n_transitions
-        self.src = C.src.astype(np.int64)
-        self.dst = C.dst.astype(np.int64)
-        ps, pa, ptr = C.pairs()
-        self.pair_src = ps.astype(np.int64)
-        self.pair_act = pa.astype(np.int64)
+        ptr = C.pairs().ptr
         self.pair_start = ptr[:-1]
         self.pair_size = np.diff(ptr)
+
+    @cached_property
+    def src(self) -> IntArray:
+        """The source of each transition, as ``int64``."""
+        return self.C.src.astype(np.int64)
+
+    @cached_property
+    def dst(self) -> IntArray:
+        """The target of each transition, as ``int64``."""
+        return self.C.dst.astype(np.int64)
+
+    @cached_property
+    def pair_src(self) -> IntArray:
+        """The source of each pair, as ``int64``."""
+        return self.C.pairs().src.astype(np.int64)
+
+    @cached_property
+    def pair_act(self) -> IntArray:
+        """The action of each pair, as ``int64``."""
+        return self.C.pairs().act.astype(np.int64)
 
     @cached_property
     def pair_of(self) -> IntArray:
@@ -202,12 +225,37 @@ class Layout:
     @cached_property
     def state_pair_ptr(self) -> IntArray:
         """CSR offsets of the pairs of each state (pairs are sorted by source)."""
-        return np.searchsorted(self.pair_src, np.arange(self.n + 1))
+        return np.searchsorted(self.C.pairs().src, np.arange(self.n + 1))
 
     @cached_property
     def pair_key(self) -> IntArray:
         """``source · k + action`` of each pair, ascending."""
         return self.pair_src * self.k + self.pair_act
+
+    def edge_keys(self, first: npt.NDArray[np.int32], second: npt.NDArray[np.int32]) -> IntArray:
+        """``first · n + second`` as ``int64``, built in place (one array, no temporary)."""
+        key = first.astype(np.int64)
+        key *= self.n
+        key += second
+        return key
+
+
+#: Transitions per chunk where the fast path streams over them (bounds its temporaries).
+CHUNK = 1 << 18
+
+
+def _member_chunked(L: Layout, keys: IntArray) -> BoolArray:
+    """Per transition ``(s, a, t)``: is ``s · n + t`` among the sorted ``keys``?
+
+    The queries are made a chunk at a time from the world's own arrays, so
+    the peak is the keys and one chunk, not a query array per transition.
+    """
+    C = L.C
+    found = np.empty(L.m, dtype=bool)
+    for lo in range(0, L.m, CHUNK):
+        hi = min(lo + CHUNK, L.m)
+        found[lo:hi] = _member_sorted(L.edge_keys(C.src[lo:hi], C.dst[lo:hi]), keys)
+    return found
 
 
 # --------------------------------------------------------------------------- fast
@@ -220,8 +268,8 @@ def fast_undoable(L: Layout, *, pooled: bool, exact: bool, hold: str) -> BoolArr
     otherwise ``X_e = {t}``; ``exact`` means the return must be ``s``
     itself, otherwise any state will do.
     """
-    n, src, dst = L.n, L.src, L.dst
     if not exact:
+        dst = L.dst
         # Any return lands in B(s, inf): an outcome is undoable iff it has
         # some enabled action (strongly: one action enabled at all of X).
         has_out = L.state_pair_ptr[1:] > L.state_pair_ptr[:-1]
@@ -229,10 +277,10 @@ def fast_undoable(L: Layout, *, pooled: bool, exact: bool, hold: str) -> BoolArr
         if not pooled:
             return live
         if hold == "weak":
-            return _segment_any(live, L.pair_start)[L.pair_of]
+            return segment_any(live, L.pair_start)[L.pair_of]
         # A common action of every outcome of the pair.
         multi = L.pair_size[L.pair_of] > 1
-        ok = _segment_all(live, L.pair_start)  # correct for single-outcome pairs
+        ok = segment_all(live, L.pair_start)  # correct for single-outcome pairs
         e = np.flatnonzero(multi)
         x = dst[e]
         lo = L.state_pair_ptr[x]
@@ -244,17 +292,24 @@ def fast_undoable(L: Layout, *, pooled: bool, exact: bool, hold: str) -> BoolArr
     # The transition e = (s, a, t) asks about returns t -> s; the keys are
     # written as the (s, t) they answer, so the queries s·n + t come in
     # nearly ascending order (see _member).
-    query = src * n + dst
+    C = L.C
     if hold == "weak":
         # Some transition t -> s, with any label: an edge x -> y answers (y, x).
-        back = _member(query, dst * n + src)
-        return _segment_any(back, L.pair_start)[L.pair_of] if pooled else back
+        keys = L.edge_keys(C.dst, C.src)
+        keys.sort()
+        back = _member_chunked(L, keys)
+        del keys
+        return segment_any(back, L.pair_start)[L.pair_of] if pooled else back
     # Strong and exact: some ā with post(t, ā) = {s}. A singleton pair
     # (x, ā) with post {y} answers (y, x).
     single = np.flatnonzero(L.pair_size == 1)
-    s_key = dst[L.pair_start[single]] * n + L.pair_src[single]
+    at = L.pair_start[single]
+    s_key = L.edge_keys(C.dst[at], C.src[at])
+    del at
     if not pooled:
-        return _member(query, s_key)
+        s_key.sort()
+        return _member_chunked(L, s_key)
+    query = L.edge_keys(C.src, C.dst)
     order = np.argsort(s_key)
     s_key, s_act = s_key[order], L.pair_act[single][order]
     ok = np.zeros(len(L.pair_size), dtype=bool)
@@ -372,8 +427,8 @@ def general_undoable(
         r, y_at = _expand(lo, L.pair_size[pair])
         ok = D.close(L.dst[y_at], r_source[r], eps)
         starts = np.cumsum(L.pair_size[pair]) - L.pair_size[pair]
-        surely = _segment_all(ok, starts)
-        returns = _segment_any(ok, starts)
+        surely = segment_all(ok, starts)
+        returns = segment_any(ok, starts)
     if hold == "weak":
         held = np.bincount(r_group[returns], minlength=n_groups) > 0
     else:
@@ -384,34 +439,21 @@ def general_undoable(
 # -------------------------------------------------------------------------- entry
 
 
-def classify_compiled(
-    C: CompiledLTS,
-    *,
-    reverses: Any = "actions",
-    pair: str = "strong",
-    hold: str = "strong",
-    metric: Any = None,
-    eps: float = 0.0,
-    eps_prime: float = 0.0,
-) -> BoolArray | None:
+def classify_compiled(C: CompiledLTS, d: Definition) -> BoolArray | None:
     """Reversibility of every pair of ``C.pairs()``, on arrays; ``None`` if not supported.
 
-    The options are assumed validated (as :func:`~reversibility.classify`
-    does). ``None`` means the bulk path does not apply and the caller should
-    use the reference.
+    ``None`` means the bulk path does not apply and the caller should use
+    the reference.
 
     Parameters
     ----------
     C : CompiledLTS
         The world in array form.
-    reverses : "actions" or ModelBase
-        The candidate reverses.
-    pair, hold : {"strong", "weak"}
-        The definition.
-    metric : None, lts.metrics.discrete, manhattan or a weighted_manhattan
-        Others are not supported here.
-    eps, eps_prime : float
-        The tolerances (non-negative, ``inf`` allowed).
+    d : Definition
+        The question, of the single-action kind (``d.model`` a model or
+        ``None`` for any single action). Its metric is answered here when it
+        is ``None``, :data:`lts.metrics.discrete`, :data:`lts.metrics.manhattan`
+        or a :func:`lts.metrics.weighted_manhattan`; others give ``None``.
 
     Returns
     -------
@@ -432,14 +474,21 @@ def classify_compiled(
     Examples
     --------
     >>> import lts
+    >>> from reversibility.kinds import define
     >>> C = lts.compile(lts.from_transitions([(0, "a", 1), (1, "b", 0), (0, "c", 2)]))
-    >>> classify_compiled(C).tolist()
+    >>> classify_compiled(C, define()[1]).tolist()
     [True, False, True]
     """
     if not isinstance(C, CompiledLTS):
         raise LtsTypeError(
             f"classify_compiled takes a CompiledLTS (lts.compile(G)), got {type(C).__name__}"
         )
+    if not isinstance(d, Definition) or d.kind != "actions":
+        raise OptionTypeError(
+            f"classify_compiled takes a Definition of the single-action kind "
+            f"(reversibility.kinds.define()), got {d!r}"
+        )
+    metric, eps, eps_prime, hold = d.metric, d.eps, d.eps_prime, d.hold
     if C.n_transitions == 0:
         return np.zeros(0, dtype=bool)
     if _ambiguous_paths(C):
@@ -449,8 +498,8 @@ def classify_compiled(
         return None
     L = Layout(C)
     candidates = None
-    if isinstance(reverses, ModelBase):
-        candidates = _model_candidates(C, L, reverses)
+    if d.model is not None:
+        candidates = _model_candidates(C, L, d.model)
         if candidates is None:
             return None
     pooled_ok = eps_prime == math.inf and D.trivial(eps_prime)
@@ -462,6 +511,6 @@ def classify_compiled(
         undoable = general_undoable(
             L, D, hold=hold, eps=eps, eps_prime=eps_prime, candidates=candidates
         )
-    if pair == "strong":
-        return _segment_all(undoable, L.pair_start)
-    return _segment_any(undoable, L.pair_start)
+    if d.pair == "strong":
+        return segment_all(undoable, L.pair_start)
+    return segment_any(undoable, L.pair_start)

@@ -60,8 +60,9 @@ class ModelTypeError(ModelError, TypeError):
 class SearchBudgetExceeded(ReversibilityError):
     """A bounded search stored its budget of belief states before it could decide.
 
-    Raised by :func:`~reversibility.classify_sequences` (which must answer
-    ``True`` or ``False`` and cannot when the budget runs out);
+    Raised by ``classify(G, reverses="sequences", hold="strong", ...)`` and
+    the other entry points of the sequences kind (which must answer ``True``
+    or ``False`` and cannot when the budget runs out);
     :func:`~reversibility.conformant_reversal` reports the same situation as
     ``status="exhausted"`` instead.
 
@@ -75,7 +76,9 @@ class SearchBudgetExceeded(ReversibilityError):
     >>> import reversibility as rv
     >>> from lts.examples import pushing_corridor
     >>> try:
-    ...     rv.classify_sequences(pushing_corridor(), hold="strong", max_length=12, budget=2)
+    ...     rv.classify(
+    ...         pushing_corridor(), reverses="sequences", hold="strong", max_length=12, budget=2
+    ...     )
     ... except rv.SearchBudgetExceeded as err:
     ...     print(err.result.status, err.result.explored)
     exhausted 2
@@ -88,6 +91,20 @@ class SearchBudgetExceeded(ReversibilityError):
 
 def check_option(name: str, value: Any, accepted: Iterable[Any]) -> Any:
     """Return ``value`` if it is accepted, else raise :class:`OptionError` listing them.
+
+    Parameters
+    ----------
+    name : str
+        The option's name, for the message.
+    value : object
+        The value given.
+    accepted : iterable of str
+        The accepted values.
+
+    Returns
+    -------
+    str
+        ``value``.
 
     Examples
     --------
@@ -113,6 +130,18 @@ def check_metric(name: str, value: Any) -> Any:
     ``"manhattan"`` is refused rather than looked up: pass
     :data:`lts.metrics.manhattan` itself.
 
+    Parameters
+    ----------
+    name : str
+        The option's name, for the message.
+    value : object
+        The value given.
+
+    Returns
+    -------
+    callable or None
+        ``value``.
+
     Examples
     --------
     >>> from lts.metrics import manhattan
@@ -134,6 +163,18 @@ def check_metric(name: str, value: Any) -> Any:
 
 def check_tolerance(name: str, value: Any) -> float:
     """Return ``value`` as a float if it is a non-negative number (``inf`` allowed).
+
+    Parameters
+    ----------
+    name : str
+        The option's name, for the message.
+    value : object
+        The value given.
+
+    Returns
+    -------
+    float
+        ``value`` as a float.
 
     Examples
     --------

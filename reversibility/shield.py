@@ -51,8 +51,8 @@ import networkx as nx
 import numpy as np
 import numpy.typing as npt
 
-from reversibility.classification import classify
-from reversibility.definition import Definition
+from reversibility._kernels import classify_world
+from reversibility.definition import DEFAULT_BUDGET, Definition, Kind
 from reversibility.empirical import ReversibilityLearner
 from reversibility.errors import check_metric, check_option
 from reversibility.kinds import define
@@ -260,20 +260,6 @@ def _stochastic(world: nx.MultiDiGraph) -> bool:
             return True
         seen.add((s, a))
     return False
-
-
-def _classify_options(d: Definition) -> dict[str, Any]:
-    """The keyword options of :func:`reversibility.classify` that ask ``d``."""
-    return {
-        "reverses": d.model if d.model is not None else d.kind,
-        "pair": d.pair,
-        "hold": d.hold,
-        "metric": d.metric,
-        "eps": d.eps,
-        "eps_prime": d.eps_prime,
-        "max_length": d.max_length,
-        "threshold": d.threshold,
-    }
 
 
 def _keywords(cls: type) -> set[str]:
@@ -668,7 +654,7 @@ class ExactShield(ReversibilityShield):
         with ``threshold=DEFAULT_THRESHOLD`` when ``threshold`` is given or the
         world is stochastic (``prob`` on its edges and some pair with several
         outcomes), ``"actions"`` otherwise.
-    pair, hold, metric, eps, eps_prime, max_length, threshold
+    pair, hold, metric, eps, eps_prime, max_length, budget, threshold
         The rest of the definition, as for :func:`reversibility.classify`;
         ``reverses="probability"`` without a threshold takes
         :data:`DEFAULT_THRESHOLD`.
@@ -753,6 +739,7 @@ the world (...)
         eps: float = 0.0,
         eps_prime: float = 0.0,
         max_length: int | None = None,
+        budget: int = DEFAULT_BUDGET,
         threshold: float | None = None,
         unknown: str = "error",
         key: Callable[[Any], Hashable] | None = None,
@@ -773,6 +760,7 @@ the world (...)
             "eps": eps,
             "eps_prime": eps_prime,
             "max_length": max_length,
+            "budget": budget,
             "threshold": threshold,
             "unknown": unknown,
             "key": key,
@@ -799,7 +787,7 @@ the world (...)
             reverses = "probability" if threshold is not None or _stochastic(world) else "actions"
         if isinstance(reverses, str) and reverses == "probability" and threshold is None:
             threshold = DEFAULT_THRESHOLD
-        _, self.definition = define(
+        kind, self.definition = define(
             reverses=reverses,
             pair=pair,
             hold=hold,
@@ -807,16 +795,18 @@ the world (...)
             eps=eps,
             eps_prime=eps_prime,
             max_length=max_length,
+            budget=budget,
             threshold=threshold,
         )
         self.world = world
         if goals is None:
             self.goals = goal_states(world)
-        self._table = self._exact_table(world)
+        self._table = self._exact_table(world, kind, self.definition)
 
-    def _exact_table(self, world: nx.MultiDiGraph) -> dict[Hashable, npt.NDArray[np.int8]]:
-        options = _classify_options(self.definition)
-        verdict = dict(classify(world, **options).items())
+    def _exact_table(
+        self, world: nx.MultiDiGraph, kind: Kind, d: Definition
+    ) -> dict[Hashable, npt.NDArray[np.int8]]:
+        verdict = dict(classify_world(world, kind, d).items())
         goals = self.goals
         entering = {(s, a) for s, t, a in world.edges(keys=True) if t in goals}
         if entering:
@@ -826,8 +816,8 @@ the world (...)
             rest.remove_edges_from([(s, t, a) for s, t, a in world.edges(keys=True) if t in goals])
             rest.remove_nodes_from([g for g in goals if rest.degree(g) == 0])
             _condition_on_no_goal(rest, entering)
-            others = dict(classify(rest, **options).items()) if rest.number_of_edges() else {}
-            weak = self.definition.pair == "weak"
+            others = dict(classify_world(rest, kind, d).items()) if rest.number_of_edges() else {}
+            weak = d.pair == "weak"
             for pair in entering:
                 verdict[pair] = weak or others.get(pair, True)
         n = len(self.labels)

@@ -34,9 +34,6 @@ SOURCES = [
 #: ``main`` and ``register`` (a subcommand module's hook into the one parser)
 #: are one protocol that several modules implement.
 MAY_REPEAT = {"main", "register"}
-#: Old names kept as deprecated aliases for one release, beside the new name
-#: of another module: ``robot.reproduce.summarize`` (now ``summary_document``).
-ROBOT_PENDING = {"summarize"}
 
 
 def _private(name: str) -> bool:
@@ -116,7 +113,7 @@ def test_no_public_name_is_defined_in_two_modules() -> None:
             if isinstance(node, ast.FunctionDef | ast.ClassDef) and _public(node.name):
                 where[node.name].add(str(p.relative_to(REPO)))
     twice = {name: sorted(files) for name, files in where.items() if len(files) > 1}
-    for name in MAY_REPEAT | ROBOT_PENDING:
+    for name in MAY_REPEAT:
         twice.pop(name, None)
     assert twice == {}
 
@@ -124,7 +121,7 @@ def test_no_public_name_is_defined_in_two_modules() -> None:
 def test_the_option_tuples_and_the_dispatch_exist_once() -> None:
     tuples: list[str] = []
     compares: list[str] = []
-    kinds = {"actions", "sequences", "strategies"}
+    kinds = {"actions", "sequences", "strategies", "probability"}
     for p in (REPO / "reversibility").rglob("*.py"):
         tree = ast.parse(p.read_text(encoding="utf-8"))
         for node in ast.walk(tree):
@@ -145,8 +142,8 @@ def test_the_option_tuples_and_the_dispatch_exist_once() -> None:
                     compares.append(f"{p.name}:{node.lineno}")
     # PAIRS, STRENGTHS, GUARANTEES and the two Literal types.
     assert sorted(t.split(":")[0] for t in tuples) == ["definition.py"] * 5
-    assert [c.split(":")[0] for c in compares if not c.startswith("kinds.py")] == [
-        "pairs.py"  # candidate_reverses: only "actions" has a finite set of candidates
+    assert [c.split(":")[0] for c in compares] == [
+        "candidates.py"  # candidate_reverses: only "actions" has a finite set of candidates
     ]
 
 

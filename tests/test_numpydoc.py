@@ -1,8 +1,9 @@
 """numpydoc's validation of the public API, with the checks chosen in pyproject.toml.
 
-The public API is each formal package's ``__all__`` plus the public
-functions of the modules the API reference documents by module path.
-``See Also`` must link the siblings a reader moves between.
+The public API is each formal package's ``__all__`` plus every public
+function, class and method of the public modules of ``lts``, ``refinement``
+and ``reversibility``. ``See Also`` must link the siblings a reader moves
+between.
 """
 
 from __future__ import annotations
@@ -25,14 +26,6 @@ CHECKS = set(
 )
 #: Checks that do not apply to classes (fields are documented as Attributes).
 FUNCTION_ONLY = {"PR01", "RT01"}
-#: Modules whose own public functions are documented by module path.
-MODULES = (
-    "reversibility.definition",
-    "reversibility.kinds",
-    "reversibility.reversals",
-    "reversibility.returns",
-    "reversibility.classification",
-)
 #: Siblings whose See Also sections must name each other.
 SIBLINGS = (
     ("reversibility.holds", "reversibility.is_reversible", "reversibility.classify"),
@@ -52,11 +45,6 @@ def _public_api() -> list[str]:
             obj = getattr(mod, name)
             if inspect.isfunction(obj) or inspect.isclass(obj):
                 names.add(f"{package}.{name}")
-    for module in MODULES:
-        mod = importlib.import_module(module)
-        for name in getattr(mod, "__all__", ()):
-            if inspect.isfunction(getattr(mod, name)):
-                names.add(f"{module}.{name}")
     names.add("lts.compile")
     return sorted(names)
 
@@ -99,7 +87,7 @@ def _package_api(packages: tuple[str, ...]) -> list[str]:
 
 
 #: The formal packages whose every public function, class and method is validated.
-WHOLE_PACKAGES = ("lts", "refinement")
+WHOLE_PACKAGES = ("lts", "refinement", "reversibility")
 
 API = sorted(set(_public_api()) | set(_package_api(WHOLE_PACKAGES)))
 

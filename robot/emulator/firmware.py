@@ -33,8 +33,8 @@ from typing import TYPE_CHECKING, Protocol, runtime_checkable
 import numpy as np
 
 from lts._validate import require_seed
-from robot.khepera import protocol as kp
-from robot.khepera2 import SPEED_UNIT_PULSES_S
+from robot import protocol as kp
+from robot.constants import SPEED_UNIT_PULSES_S
 
 if TYPE_CHECKING:
     from robot.sim import KheperaSim
@@ -213,7 +213,7 @@ class Firmware:
         Let simulated time follow ``clock`` instead: before every command the
         backend runs for the time that passed since the last one, so a
         driver that times its moves by the wall clock (a separate process,
-        ``python -m robot.emulator``) sees a robot moving at its real speed.
+        ``reversibility emulator``) sees a robot moving at its real speed.
         Runs then depend on timing; tests use the default.
     clock : callable
         Seconds, for ``realtime`` (``time.monotonic``; tests pass their own).
@@ -488,7 +488,7 @@ class SimBackend:
 
     The simulator already has the firmware-level controls; this adapter only
     converts speeds between the simulator's pulses per second and the
-    firmware's unit, pulses per 10 ms (:data:`robot.khepera2.SPEED_UNIT_PULSES_S`).
+    firmware's unit, pulses per 10 ms (:data:`robot.constants.SPEED_UNIT_PULSES_S`).
 
     Parameters
     ----------
