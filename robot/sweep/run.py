@@ -132,7 +132,9 @@ def run_sweep(
     ------
     SweepError
         A bad config, no output folder, results of another sweep in the
-        folder, Dask asked for but not installed, an unreachable scheduler.
+        folder, Dask asked for but not installed, an unreachable scheduler,
+        an output folder that cannot be written (a full disk: every row
+        written before is kept whole).
 
     Examples
     --------
@@ -191,15 +193,22 @@ def run_sweep(
             # run function. Recorded; retried on request.
             return {"status": "error", "error": one_line(err), "elapsed_s": 0.0}
 
-        execute(
-            execute_run,
-            [(item, (function, item.params, item.seed, config.metrics)) for item in pending],
-            on_result,
-            scheduler=scheduler,
-            workers=n_workers,
-            on_failure=on_failure if dask else None,
-            error=SweepError,
-        )
+        try:
+            execute(
+                execute_run,
+                [(item, (function, item.params, item.seed, config.metrics)) for item in pending],
+                on_result,
+                scheduler=scheduler,
+                workers=n_workers,
+                on_failure=on_failure if dask else None,
+                error=SweepError,
+            )
+        except OSError as err:  # a row that cannot be written: the rows before it are whole
+            raise SweepError(
+                f"cannot write the results into {str(folder)!r}: {_reason(err)}; the rows "
+                f"written so far are kept in {RESULTS_FILE}, run the same command again to "
+                "resume"
+            ) from err
 
     rows = read_results(results)
     summary = summarize(config, rows)

@@ -438,6 +438,42 @@ class TestResume:
         assert len(read_results(results)) == 4
         assert sorted(by_key(results)) == sorted(run.key for run in expand(config))
 
+    def test_a_full_disk_loses_no_recorded_row(
+        self, tmp_path: Path, probe: Any, monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        # Item 1 of issue 27 for results.csv: the repair of a row cut short is
+        # written to a temporary file that replaces the old one, and a row is
+        # appended whole or not at all, so ENOSPC at either keeps every row.
+        import errno
+
+        config = small_config(seeds=[0])
+        run_sweep(config, out=tmp_path, run=probe.metrics, scheduler="synchronous", plot=False)
+        results = tmp_path / "results.csv"
+        text = results.read_text()
+        results.write_text(text[: len(text) - 10])  # the last row loses its end
+        kept = text[: text.rindex("\n", 0, len(text) - 1) + 1]
+        real_fsync, real_write = os.fsync, os.write
+
+        def full(*args: Any) -> Any:
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+        monkeypatch.setattr(os, "fsync", full)  # the repair: the temporary file cannot be synced
+        with pytest.raises(SweepError, match="No space left on device"):
+            run_sweep(config, out=tmp_path, run=probe.metrics, scheduler="synchronous", plot=False)
+        assert results.read_text() == text[: len(text) - 10]
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["results.csv", "summary.csv"]
+        monkeypatch.setattr(os, "fsync", real_fsync)
+        monkeypatch.setattr(os, "write", full)  # the repair goes through, the new row does not
+        with pytest.raises(SweepError, match="No space left on device"):
+            run_sweep(config, out=tmp_path, run=probe.metrics, scheduler="synchronous", plot=False)
+        assert results.read_text() == kept
+        monkeypatch.setattr(os, "write", real_write)
+        result = run_sweep(
+            config, out=tmp_path, run=probe.metrics, scheduler="synchronous", plot=False
+        )
+        assert result.ran == 1
+        assert sorted(by_key(results)) == sorted(run.key for run in expand(config))
+
     def test_killed_sweep_resumes_with_only_the_missing_runs(
         self, tmp_path: Path, probe: Any
     ) -> None:
