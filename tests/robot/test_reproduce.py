@@ -214,6 +214,7 @@ class TestLinesThatAreNotRecords:
         assert f"({total} runs: {total - 2} recorded before, 2 ran now)" in done.stdout
 
 
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="the harness forks a child per attempt")
 def test_a_kill_or_a_full_disk_at_any_moment_of_a_resume_loses_no_finished_run(
     tmp_path: Path,
 ) -> None:
