@@ -54,7 +54,7 @@ import numpy.typing as npt
 from reversibility._kernels import classify_world
 from reversibility.definition import DEFAULT_BUDGET, Definition, Kind
 from reversibility.empirical import ReversibilityLearner
-from reversibility.errors import check_metric, check_option
+from reversibility.errors import check_option
 from reversibility.kinds import define
 
 try:
@@ -138,6 +138,19 @@ class ShieldTypeError(ShieldError, TypeError):
     >>> issubclass(ShieldTypeError, TypeError), issubclass(ShieldTypeError, ShieldError)
     (True, True)
     """
+
+
+#: The options both shields validate in ``_setup``, in its order.
+_SHARED_OPTIONS = ("key", "state_of", "labels", "goals", "masked", "seed")
+
+
+def _arguments(values: dict[str, Any]) -> dict[str, Any]:
+    """A shield constructor's options from its ``locals()``, as Gymnasium records them.
+
+    Called first thing in ``__init__``, so that ``values`` holds the
+    parameters only; ``gym.make(shield.spec)`` builds the shield again from them.
+    """
+    return {k: v for k, v in values.items() if k not in ("self", "env", "__class__")}
 
 
 def _require_callable(name: str, value: Any) -> None:
@@ -352,18 +365,8 @@ class ReversibilityShield(gymnasium.Wrapper, RecordConstructorArgs):
         return super().__new__(cls)
 
     # --- what both shields share --------------------------------------------------------
-    def _setup(
-        self,
-        env: Any,
-        recorded: dict[str, Any],
-        *,
-        key: Any,
-        state_of: Any,
-        labels: Any,
-        goals: Any,
-        masked: Any,
-        seed: Any,
-    ) -> None:
+    def _setup(self, env: Any, recorded: dict[str, Any]) -> None:
+        key, state_of, labels, goals, masked, seed = (recorded[k] for k in _SHARED_OPTIONS)
         if not isinstance(env, gymnasium.Env):
             raise ShieldTypeError(f"env={env!r} is {type(env).__name__}, expected a gymnasium.Env")
         _require_callable("key", key)
@@ -749,39 +752,12 @@ the world (...)
         masked: str = "replace",
         seed: int | np.random.Generator | None = None,
     ) -> None:
+        recorded = _arguments(locals())
         if world is None:
             raise ShieldError("the exact shield needs world=")
-        recorded = {
-            "world": world,
-            "reverses": reverses,
-            "pair": pair,
-            "hold": hold,
-            "metric": metric,
-            "eps": eps,
-            "eps_prime": eps_prime,
-            "max_length": max_length,
-            "budget": budget,
-            "threshold": threshold,
-            "unknown": unknown,
-            "key": key,
-            "state_of": state_of,
-            "labels": labels,
-            "goals": goals,
-            "masked": masked,
-            "seed": seed,
-        }
         if isinstance(env, gymnasium.Env):
             lts.check_world(world)
-        self._setup(
-            env,
-            recorded,
-            key=key,
-            state_of=state_of,
-            labels=labels,
-            goals=goals,
-            masked=masked,
-            seed=seed,
-        )
+        self._setup(env, recorded)
         self.unknown = check_option("unknown", unknown, UNKNOWN_STATES)
         if reverses is None:
             reverses = "probability" if threshold is not None or _stochastic(world) else "actions"
@@ -791,7 +767,7 @@ the world (...)
             reverses=reverses,
             pair=pair,
             hold=hold,
-            metric=check_metric("metric", metric),
+            metric=metric,
             eps=eps,
             eps_prime=eps_prime,
             max_length=max_length,
@@ -1355,19 +1331,7 @@ class LearnedShield(ReversibilityShield):
         masked: str = "replace",
         seed: int | np.random.Generator | None = None,
     ) -> None:
-        recorded = {
-            "learner": learner,
-            "threshold": threshold,
-            "reverse_pairs": reverse_pairs,
-            "learn": learn,
-            "unknown": unknown,
-            "key": key,
-            "state_of": state_of,
-            "labels": labels,
-            "goals": goals,
-            "masked": masked,
-            "seed": seed,
-        }
+        recorded = _arguments(locals())
         if not isinstance(learner, ReversibilityLearner | ReturnLearner):
             raise ShieldTypeError(
                 f"learner={learner!r} is {type(learner).__name__}, expected a "
@@ -1376,16 +1340,7 @@ class LearnedShield(ReversibilityShield):
         _require_bool("learn", learn)
         if reverse_pairs is not None and not isinstance(reverse_pairs, Mapping):
             raise ShieldTypeError(f"reverse_pairs={reverse_pairs!r} must be a mapping or None")
-        self._setup(
-            env,
-            recorded,
-            key=key,
-            state_of=state_of,
-            labels=labels,
-            goals=goals,
-            masked=masked,
-            seed=seed,
-        )
+        self._setup(env, recorded)
         self.unknown = check_option("unknown", unknown, UNKNOWN)
         self.learner = learner
         self.learn = learn
