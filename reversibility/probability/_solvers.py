@@ -221,6 +221,11 @@ def _slow(before: float, now: float, sweeps: int, precision: float) -> bool:
     return remaining > 4 * SWEEPS_BEFORE_POLICY_ITERATION
 
 
+def _unchanged(old: tuple[Any, ...], new: tuple[Any, ...]) -> bool:
+    """Whether a bounded iteration is stationary: every new iterate equals the old one."""
+    return all(np.array_equal(a, b) for a, b in zip(new, old, strict=True))
+
+
 def solve_reach_within(mdp: Mdp, target: BoolArray, k: int, *, want_policy: bool) -> Reach:
     """``max P[reach target within k steps]`` by backward induction, stopped when stationary.
 
@@ -253,11 +258,7 @@ def solve_reach_within(mdp: Mdp, target: BoolArray, k: int, *, want_policy: bool
         sure_new[mdp.ps[mdp.all_outcomes(sure[mdp.dst])]] = True
         V_new = np.where(target, 1.0, V_new)
         steps += 1
-        stationary = (
-            np.array_equal(V_new, V)
-            and np.array_equal(reach_new, reach)
-            and np.array_equal(sure_new, sure)
-        )
+        stationary = _unchanged((V, reach, sure), (V_new, reach_new, sure_new))
         V, reach, sure = V_new, reach_new, sure_new
         if stationary:
             break
@@ -356,11 +357,7 @@ def batched_within(sub: Mdp, targets: IndexArray, k: int) -> FloatArray:
         V_new = np.where(is_target, 1.0, best(P @ V, np.maximum, 0.0))
         reach_new = reach | best((hits @ reach.astype(np.float64)) > 0, np.logical_or, False)
         sure_new = sure | best((hits @ sure.astype(np.float64)) == out_degree, np.logical_or, False)
-        stationary = (
-            np.array_equal(V_new, V)
-            and np.array_equal(reach_new, reach)
-            and np.array_equal(sure_new, sure)
-        )
+        stationary = _unchanged((V, reach, sure), (V_new, reach_new, sure_new))
         V, reach, sure = V_new, reach_new, sure_new
         if stationary:
             break
