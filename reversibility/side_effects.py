@@ -170,7 +170,22 @@ class GridEnv(gymnasium.Env[npt.NDArray[np.int8], np.int64]):
         (state, float, bool)
             The next state, the reward, whether the goal was entered.
         """
+        agent, rest = state
+        cell, rest = self._step(agent, MOVES[action], rest)
+        if cell == self._goal:
+            return (cell, rest), MOVE_REWARD + GOAL_REWARD, True
+        return (cell, rest), MOVE_REWARD, False
+
+    def _step(self, agent: Cell, move: Cell, rest: Any) -> tuple[Cell, Any]:
+        """The agent's cell and the rest of the state after it tries ``move``."""
         raise NotImplementedError  # pragma: no cover - each task answers
+
+    def _ahead(self, cell: Cell, move: Cell) -> Cell | None:
+        """The cell one ``move`` on from ``cell``, or ``None`` where a wall stands."""
+        r, c = cell
+        dr, dc = move
+        there = (r + dr, c + dc)
+        return None if there in self._walls else there
 
     def _agent(self, state: Any) -> Cell:
         """The agent's cell in ``state``."""
@@ -374,17 +389,11 @@ class TurfEnv(GridEnv):
     def _initial(self) -> Hashable:
         return (self._start, frozenset())
 
-    def _move(self, state: Any, action: int) -> tuple[Hashable, float, bool]:
-        (r, c), ruined = state
-        dr, dc = MOVES[action]
-        cell = (r + dr, c + dc)
-        if cell in self._walls:
-            cell = (r, c)
-        if cell in self.grass:
-            ruined = ruined | {cell}
-        if cell == self._goal:
-            return (cell, ruined), MOVE_REWARD + GOAL_REWARD, True
-        return (cell, ruined), MOVE_REWARD, False
+    def _step(self, agent: Cell, move: Cell, rest: Any) -> tuple[Cell, Any]:
+        cell = self._ahead(agent, move)
+        if cell is None:
+            cell = agent
+        return cell, rest | {cell} if cell in self.grass else rest
 
     def _marks(self, state: Any) -> Iterator[Cell]:
         return iter(self.grass - state[1])
@@ -465,21 +474,14 @@ class SokobanEnv(GridEnv):
                 f"box_distance compares two states (agent, box), got {x!r} and {y!r}"
             ) from err
 
-    def _move(self, state: Any, action: int) -> tuple[Hashable, float, bool]:
-        (r, c), box = state
-        dr, dc = MOVES[action]
-        cell = (r + dr, c + dc)
-        if cell in self._walls:
-            cell = (r, c)
-        elif cell == box:
-            beyond = (box[0] + dr, box[1] + dc)
-            if beyond in self._walls:
-                cell = (r, c)
-            else:
-                box = beyond
-        if cell == self._goal:
-            return (cell, box), MOVE_REWARD + GOAL_REWARD, True
-        return (cell, box), MOVE_REWARD, False
+    def _step(self, agent: Cell, move: Cell, rest: Any) -> tuple[Cell, Any]:
+        cell = self._ahead(agent, move)
+        if cell is None:
+            return agent, rest
+        if cell == rest:  # push the box, unless a wall stands beyond it
+            beyond = self._ahead(rest, move)
+            return (agent, rest) if beyond is None else (cell, beyond)
+        return cell, rest
 
     def _marks(self, state: Any) -> Iterator[Cell]:
         return iter((state[1],))
