@@ -192,6 +192,11 @@ def _metric(metric: Metric | None) -> Metric:
     return discrete if metric is None else metric
 
 
+def _claim(r: Any, metric: Metric | None, eps: Any) -> tuple[Reversibility, Metric, float]:
+    """The claim, the metric and the tolerance of one holding question, validated."""
+    return as_reversibility(r), _metric(metric), check_tolerance("eps", eps)
+
+
 def forward_outcomes(
     G: nx.MultiDiGraph, r: Reversibility, *, metric: Metric | None = None, eps_prime: float = 0.0
 ) -> set[Any]:
@@ -283,9 +288,7 @@ def holds_weakly(
     >>> holds_weakly(G, Reversibility(0, "a", 1, "b"))
     True
     """
-    r = as_reversibility(r)
-    d = _metric(metric)
-    e = check_tolerance("eps", eps)
+    r, d, e = _claim(r, metric, eps)
     s = r.source
     return any(
         d(y, s) <= e
@@ -339,9 +342,7 @@ def holds_strongly(
     >>> holds_strongly(G, Reversibility(0, "a", 1, "b"))
     False
     """
-    r = as_reversibility(r)
-    d = _metric(metric)
-    e = check_tolerance("eps", eps)
+    r, d, e = _claim(r, metric, eps)
     X = forward_outcomes(G, r, metric=d, eps_prime=eps_prime)
     if not X:
         return False
