@@ -15,6 +15,7 @@ from __future__ import annotations
 import functools
 import numbers
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
@@ -79,6 +80,8 @@ def equality(x: Any, y: Any) -> float:
     return 0.0 if result else float("inf")
 
 
+# Compared and shown as an exception is (by identity, by its message), not field by field.
+@dataclass(eq=False, repr=False, kw_only=True)
 class IrreversibleStep(AssertionError, ReversibilityError):
     """An ``@undoable`` rule whose undo did not bring the state back.
 
@@ -97,30 +100,21 @@ class IrreversibleStep(AssertionError, ReversibilityError):
         ``distance(before, after)`` and the tolerance it exceeded.
     """
 
-    def __init__(
-        self,
-        *,
-        rule: str,
-        undo: str,
-        arguments: dict[str, Any],
-        before: Any,
-        after: Any,
-        distance: float,
-        eps: float,
-    ) -> None:
-        self.rule = rule
-        self.undo = undo
-        self.arguments = arguments
-        self.before = before
-        self.after = after
-        self.distance = distance
-        self.eps = eps
-        args = ", ".join(f"{k}={v!r}" for k, v in arguments.items())
+    rule: str
+    undo: str
+    arguments: dict[str, Any]
+    before: Any
+    after: Any
+    distance: float
+    eps: float
+
+    def __post_init__(self) -> None:
+        args = ", ".join(f"{k}={v!r}" for k, v in self.arguments.items())
         super().__init__(
-            f"{undo} did not undo {rule}({args}):\n"
-            f"  before {rule}:   {before!r}\n"
-            f"  after {undo}: {after!r}\n"
-            f"  distance {distance!r} > eps {eps!r}"
+            f"{self.undo} did not undo {self.rule}({args}):\n"
+            f"  before {self.rule}:   {self.before!r}\n"
+            f"  after {self.undo}: {self.after!r}\n"
+            f"  distance {self.distance!r} > eps {self.eps!r}"
         )
 
 

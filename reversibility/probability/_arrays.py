@@ -14,6 +14,7 @@ checking play their games on it too.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -34,6 +35,8 @@ FloatArray = npt.NDArray[np.float64]
 IndexArray = npt.NDArray[np.int64]
 
 
+# Arrays compare and print badly: identity equality, the default repr.
+@dataclass(eq=False, repr=False)
 class Mdp:
     """A world's pairs as CSR arrays (pairs sorted by source), probabilities optional.
 
@@ -58,27 +61,22 @@ class Mdp:
         The action index of each pair, where the arrays come from a world.
     """
 
-    def __init__(
-        self,
-        n: int,
-        ps: IndexArray,
-        ptr: IndexArray,
-        dst: Any,
-        prob: FloatArray | None,
-        src: Any = None,
-        pa: Any = None,
-    ) -> None:
-        self.n = n
-        self.ps = ps
-        self.pa = pa
-        self.ptr = ptr
-        self.dst = dst
-        self.prob = prob
+    n: int
+    ps: IndexArray
+    ptr: IndexArray
+    dst: Any
+    prob: FloatArray | None
+    src: Any = None
+    pa: Any = None
+
+    def __post_init__(self) -> None:
+        ps = self.ps
         self.n_pairs = len(ps)
-        self.starts = ptr[:-1]
-        self.n_out = np.diff(ptr)
+        self.starts = self.ptr[:-1]
+        self.n_out = np.diff(self.ptr)
         self.pair_of_edge = np.repeat(np.arange(self.n_pairs, dtype=np.int64), self.n_out)
-        self.src = ps[self.pair_of_edge] if src is None else src
+        if self.src is None:
+            self.src = ps[self.pair_of_edge]
         # Pairs are sorted by source: the groups of one source are contiguous.
         first = np.ones(self.n_pairs, dtype=bool)
         if self.n_pairs:
