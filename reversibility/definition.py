@@ -26,7 +26,13 @@ import numpy.typing as npt
 
 from lts.compiled import CompiledLTS
 from lts.metrics import Discrete
-from reversibility.errors import OptionError, OptionTypeError, check_option, check_tolerance
+from reversibility.errors import (
+    OptionError,
+    OptionTypeError,
+    check_integer,
+    check_option,
+    check_tolerance,
+)
 
 if TYPE_CHECKING:
     import networkx as nx
@@ -90,11 +96,7 @@ def check_length(name: str, value: Any, *, required: bool) -> int | None:
         if required:
             raise OptionError(f"{name} is required here (a bound on the search), got None")
         return None
-    if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise OptionTypeError(f"{name}={value!r} must be a non-negative integer")
-    if value < 0:
-        raise OptionError(f"{name}={value!r} must be a non-negative integer")
-    return int(value)
+    return check_integer(name, value, least=0)
 
 
 def check_budget(budget: Any, *, name: str = "budget") -> int:
@@ -121,11 +123,7 @@ def check_budget(budget: Any, *, name: str = "budget") -> int:
     ...
     reversibility.errors.OptionError: budget=0 must be a positive integer
     """
-    if isinstance(budget, bool) or not isinstance(budget, int | np.integer):
-        raise OptionTypeError(f"{name}={budget!r} must be a positive integer")
-    if budget < 1:
-        raise OptionError(f"{name}={budget!r} must be a positive integer")
-    return int(budget)
+    return check_integer(name, budget, least=1)
 
 
 def check_precision(precision: Any) -> float:

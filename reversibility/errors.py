@@ -11,6 +11,8 @@ import numbers
 from collections.abc import Iterable
 from typing import Any
 
+import numpy as np
+
 from lts.errors import LtsError, ReversibilityError
 
 __all__ = [
@@ -23,6 +25,7 @@ __all__ = [
     "ProbabilityError",
     "ReversibilityError",
     "SearchBudgetExceeded",
+    "check_integer",
     "check_metric",
     "check_option",
     "check_tolerance",
@@ -159,6 +162,70 @@ def check_metric(name: str, value: Any) -> Any:
             f"got {type(value).__name__}"
         )
     return value
+
+
+def check_integer(
+    name: str,
+    value: Any,
+    *,
+    least: int | None = 0,
+    expected: str | None = None,
+    errors: tuple[type[Exception], type[Exception]] = (OptionTypeError, OptionError),
+) -> int:
+    """Return ``value`` as an int if it is an integer (not a bool) of at least ``least``.
+
+    Parameters
+    ----------
+    name : str
+        The option's name, for the message.
+    value : object
+        The value given; numpy integers are accepted and converted.
+    least : int or None
+        The smallest value accepted (``None``: any integer).
+    expected : str, optional
+        What the message says ``value`` must be; by default ``"a
+        non-negative integer"``, ``"a positive integer"``, ``"an integer of
+        at least {least}"`` or ``"an integer"``, from ``least``.
+    errors : (type, type)
+        The classes raised for a wrong type and for a wrong value (a
+        package's own, e.g. the shield's).
+
+    Returns
+    -------
+    int
+        ``value`` as a Python int.
+
+    Raises
+    ------
+    OptionTypeError
+        If ``value`` is not an integer (the first of ``errors``).
+    OptionError
+        If it is below ``least`` (the second of ``errors``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> check_integer("budget", np.int64(3), least=1)
+    3
+    >>> check_integer("budget", 0, least=1)
+    Traceback (most recent call last):
+    ...
+    reversibility.errors.OptionError: budget=0 must be a positive integer
+    >>> check_integer("max_length", True)
+    Traceback (most recent call last):
+    ...
+    reversibility.errors.OptionTypeError: max_length=True must be a non-negative integer
+    """
+    if expected is None:
+        named = {None: "an integer", 0: "a non-negative integer", 1: "a positive integer"}
+        expected = named.get(least, f"an integer of at least {least}")
+    wrong_type, wrong_value = errors
+    # A bool is an int to Python, never a count here.
+    if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
+        raise wrong_type(f"{name}={value!r} must be {expected}")
+    if least is not None and value < least:
+        raise wrong_value(f"{name}={value!r} must be {expected}")
+    return int(value)
 
 
 def check_tolerance(name: str, value: Any) -> float:

@@ -54,7 +54,7 @@ import numpy.typing as npt
 from reversibility._kernels import classify_world
 from reversibility.definition import DEFAULT_BUDGET, Definition, Kind
 from reversibility.empirical import ReversibilityLearner
-from reversibility.errors import check_option
+from reversibility.errors import check_integer, check_option
 from reversibility.kinds import define
 
 try:
@@ -172,11 +172,12 @@ def _seed(seed: Any, name: str = "seed") -> int | None:
     """
     if seed is None:
         return None
-    if isinstance(seed, bool | np.bool_) or not isinstance(seed, int | np.integer):
-        raise ShieldTypeError(f"{name}={seed!r} must be a non-negative integer or None")
-    if seed < 0:
-        raise ShieldError(f"{name}={seed!r} must be a non-negative integer or None")
-    return int(seed)
+    return check_integer(
+        name,
+        seed,
+        expected="a non-negative integer or None",
+        errors=(ShieldTypeError, ShieldError),
+    )
 
 
 def default_key(obs: Any) -> Hashable:

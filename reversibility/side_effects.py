@@ -52,6 +52,7 @@ except ImportError as err:  # pragma: no cover - gymnasium comes with the test e
         "reversibility.side_effects needs gymnasium: pip install 'reversibility-models[gym]'"
     ) from err
 
+from reversibility.errors import check_integer
 from reversibility.shield import ShieldError, ShieldTypeError
 
 __all__ = ["MAX_STEPS", "SOKOBAN", "TURF", "GridEnv", "SokobanEnv", "TurfEnv"]
@@ -307,11 +308,12 @@ class GridEnv(gymnasium.Env[npt.NDArray[np.int8], np.int64]):
             On a negative seed (a :class:`ShieldTypeError` for a non-integer).
         """
         if seed is not None:
-            if isinstance(seed, bool | np.bool_) or not isinstance(seed, int | np.integer):
-                raise ShieldTypeError(f"seed={seed!r} must be a non-negative integer or None")
-            if seed < 0:
-                raise ShieldError(f"seed={seed!r} must be a non-negative integer or None")
-            seed = int(seed)
+            seed = check_integer(
+                "seed",
+                seed,
+                expected="a non-negative integer or None",
+                errors=(ShieldTypeError, ShieldError),
+            )
         super().reset(seed=seed)
         self.state = self._initial()
         return self._observation(self.state), {"state": self.state}

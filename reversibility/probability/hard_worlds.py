@@ -28,7 +28,7 @@ import networkx as nx
 import numpy as np
 
 import lts
-from reversibility.errors import OptionError, OptionTypeError, check_option
+from reversibility.errors import OptionError, OptionTypeError, check_integer, check_option
 
 __all__ = ["FAMILIES", "hard_world"]
 
@@ -82,17 +82,13 @@ def hard_world(
     ``O(n_states)`` to build.
     """
     check_option("family", family, FAMILIES)
-    if isinstance(n_states, bool) or not isinstance(n_states, int | np.integer):
-        raise OptionTypeError(f"n_states={n_states!r} must be an integer of at least 6")
-    if n_states < 6:
-        raise OptionError(f"n_states={n_states!r} must be an integer of at least 6")
+    n_states = check_integer("n_states", n_states, least=6)
     if isinstance(eps, bool) or not isinstance(eps, int | float | np.floating):
         raise OptionTypeError(f"eps={eps!r} must be a power of two in [2**-40, 2**-2]")
     mantissa, exponent = np.frexp(float(eps)) if np.isfinite(eps) else (0.0, 0)
     if mantissa != 0.5 or not -39 <= exponent <= -1:
         raise OptionError(f"eps={eps!r} must be a power of two in [2**-40, 2**-2]")
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
-        raise OptionTypeError(f"seed={seed!r} must be an integer")
+    seed = check_integer("seed", seed, least=None)
     G = lts.from_transitions([])
     add: Any = G.add_edge
     if family == "sticky":

@@ -520,6 +520,12 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
         ("an int", lambda: reversibility.errors.check_option("p", 5, ["a"]), TYPE),
         ("unknown", lambda: reversibility.errors.check_option("p", "b", ["a"]), VALUE),
     ],
+    "reversibility.errors.check_integer": [
+        ("a string", lambda: reversibility.errors.check_integer("n", "1"), TYPE),
+        ("a bool", lambda: reversibility.errors.check_integer("n", True), TYPE),
+        ("a float", lambda: reversibility.errors.check_integer("n", 1.0), TYPE),
+        ("below least", lambda: reversibility.errors.check_integer("n", 0, least=1), VALUE),
+    ],
     "reversibility.errors.check_tolerance": [
         ("a string", lambda: reversibility.errors.check_tolerance("eps", "1"), TYPE),
         ("negative", lambda: reversibility.errors.check_tolerance("eps", -1), VALUE),
