@@ -348,14 +348,15 @@ class ReversibilityShield(gymnasium.Wrapper, RecordConstructorArgs):
     (True, 2)
     """
 
-    def __new__(cls, *args: Any, **kwargs: Any) -> ReversibilityShield:
+    # The signature the class documents; copy and pickle call __new__ with no argument.
+    def __new__(cls, env: Any = None, **options: Any) -> ReversibilityShield:
         if cls is ReversibilityShield:
-            world, learner = kwargs.get("world"), kwargs.get("learner")
+            world, learner = options.get("world"), options.get("learner")
             if (world is None) == (learner is None):
                 raise ShieldError("give exactly one of world= (exact) and learner= (learned)")
             cls = ExactShield if world is not None else LearnedShield
             accepted = _keywords(cls)
-            foreign = sorted(k for k in kwargs if k not in accepted)
+            foreign = sorted(k for k in options if k not in accepted)
             if foreign:
                 other = LearnedShield if cls is ExactShield else ExactShield
                 raise ShieldTypeError(
@@ -1049,10 +1050,12 @@ class ReturnLearner:
 
         Parameters
         ----------
-        s, t : hashable
-            The states before and after.
+        s : hashable
+            The state before.
         a : hashable
             The action's label.
+        t : hashable
+            The state after.
         terminated : bool
             Whether the episode ended in ``t``.
         goal : bool

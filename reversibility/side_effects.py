@@ -122,10 +122,6 @@ class GridEnv(gymnasium.Env[npt.NDArray[np.int8], np.int64]):
     layout : tuple of str
         As given.
 
-    Notes
-    -----
-    ``env.state`` is the current state (``None`` before :meth:`reset`).
-
     Raises
     ------
     ShieldError
@@ -134,6 +130,10 @@ class GridEnv(gymnasium.Env[npt.NDArray[np.int8], np.int64]):
     See Also
     --------
     TurfEnv, SokobanEnv : The two tasks.
+
+    Notes
+    -----
+    ``env.state`` is the current state (``None`` before :meth:`reset`).
     """
 
     metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012
