@@ -55,7 +55,7 @@ from reversibility._kernels import classify_world
 from reversibility.definition import DEFAULT_BUDGET, Definition, Kind
 from reversibility.empirical import ReversibilityLearner
 from reversibility.errors import check_integer, check_option
-from reversibility.kinds import define
+from reversibility.kinds import define, kind_of
 
 try:
     import gymnasium
@@ -763,7 +763,7 @@ the world (...)
         self.unknown = check_option("unknown", unknown, UNKNOWN_STATES)
         if reverses is None:
             reverses = "probability" if threshold is not None or _stochastic(world) else "actions"
-        if isinstance(reverses, str) and reverses == "probability" and threshold is None:
+        if threshold is None and kind_of(reverses).threshold == "required":
             threshold = DEFAULT_THRESHOLD
         kind, self.definition = define(
             reverses=reverses,
