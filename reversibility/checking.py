@@ -222,23 +222,21 @@ class CheckReport:
 
     Attributes
     ----------
-    reversible, irreversible, unknown : tuple
+    reversible, irreversible, unknown : list
         The enabled pairs ``(s, a)`` at states reachable from the initial states, in
         breadth-first order of their states. ``unknown`` pairs are those
         whose answer depends on the frontier of a bounded exploration.
-    initial : frozenset
-        The initial states the witnesses start from.
-    frontier : frozenset
-        The reachable frontier states (empty for a complete world).
+    initial, frontier : frozenset
+        The initial states the witnesses start from; the reachable frontier
+        states (empty for a complete world).
     definition : Definition
         The question checked (:class:`~reversibility.Definition`).
     n_states, n_transitions : int
         The size of the reachable part of the world.
-    world : lts.CompiledLTS
-        The reachable part of the world, compiled (the arrays below index it).
-    codes : numpy.ndarray of int8
-        One verdict per pair of ``world.pairs()``: ``1`` reversible, ``0``
-        irreversible, ``-1`` unknown (read-only).
+    world, codes : lts.CompiledLTS, numpy.ndarray of int8
+        The reachable part of the world, compiled; one verdict per pair of
+        ``world.pairs()``: ``1`` reversible, ``0`` irreversible, ``-1``
+        unknown (read-only).
     """
 
     __slots__ = (
