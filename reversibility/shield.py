@@ -54,8 +54,8 @@ import numpy.typing as npt
 from reversibility._kernels import classify_world
 from reversibility.definition import DEFAULT_BUDGET, Definition, Kind
 from reversibility.empirical import ReversibilityLearner
-from reversibility.errors import check_metric, check_option
-from reversibility.kinds import define
+from reversibility.errors import check_integer, check_option
+from reversibility.kinds import define, kind_of
 
 try:
     import gymnasium
@@ -140,6 +140,19 @@ class ShieldTypeError(ShieldError, TypeError):
     """
 
 
+#: The options both shields validate in ``_setup``, in its order.
+_SHARED_OPTIONS = ("key", "state_of", "labels", "goals", "masked", "seed")
+
+
+def _arguments(values: dict[str, Any]) -> dict[str, Any]:
+    """A shield constructor's options from its ``locals()``, as Gymnasium records them.
+
+    Called first thing in ``__init__``, so that ``values`` holds the
+    parameters only; ``gym.make(shield.spec)`` builds the shield again from them.
+    """
+    return {k: v for k, v in values.items() if k not in ("self", "env", "__class__")}
+
+
 def _require_callable(name: str, value: Any) -> None:
     if value is not None and not callable(value):
         raise ShieldTypeError(f"{name}={value!r} must be callable or None")
@@ -159,11 +172,12 @@ def _seed(seed: Any, name: str = "seed") -> int | None:
     """
     if seed is None:
         return None
-    if isinstance(seed, bool | np.bool_) or not isinstance(seed, int | np.integer):
-        raise ShieldTypeError(f"{name}={seed!r} must be a non-negative integer or None")
-    if seed < 0:
-        raise ShieldError(f"{name}={seed!r} must be a non-negative integer or None")
-    return int(seed)
+    return check_integer(
+        name,
+        seed,
+        expected="a non-negative integer or None",
+        errors=(ShieldTypeError, ShieldError),
+    )
 
 
 def default_key(obs: Any) -> Hashable:
@@ -334,14 +348,15 @@ class ReversibilityShield(gymnasium.Wrapper, RecordConstructorArgs):
     (True, 2)
     """
 
-    def __new__(cls, *args: Any, **kwargs: Any) -> ReversibilityShield:
+    # The signature the class documents; copy and pickle call __new__ with no argument.
+    def __new__(cls, env: Any = None, **options: Any) -> ReversibilityShield:
         if cls is ReversibilityShield:
-            world, learner = kwargs.get("world"), kwargs.get("learner")
+            world, learner = options.get("world"), options.get("learner")
             if (world is None) == (learner is None):
                 raise ShieldError("give exactly one of world= (exact) and learner= (learned)")
             cls = ExactShield if world is not None else LearnedShield
             accepted = _keywords(cls)
-            foreign = sorted(k for k in kwargs if k not in accepted)
+            foreign = sorted(k for k in options if k not in accepted)
             if foreign:
                 other = LearnedShield if cls is ExactShield else ExactShield
                 raise ShieldTypeError(
@@ -352,18 +367,8 @@ class ReversibilityShield(gymnasium.Wrapper, RecordConstructorArgs):
         return super().__new__(cls)
 
     # --- what both shields share --------------------------------------------------------
-    def _setup(
-        self,
-        env: Any,
-        recorded: dict[str, Any],
-        *,
-        key: Any,
-        state_of: Any,
-        labels: Any,
-        goals: Any,
-        masked: Any,
-        seed: Any,
-    ) -> None:
+    def _setup(self, env: Any, recorded: dict[str, Any]) -> None:
+        key, state_of, labels, goals, masked, seed = (recorded[k] for k in _SHARED_OPTIONS)
         if not isinstance(env, gymnasium.Env):
             raise ShieldTypeError(f"env={env!r} is {type(env).__name__}, expected a gymnasium.Env")
         _require_callable("key", key)
@@ -749,49 +754,22 @@ the world (...)
         masked: str = "replace",
         seed: int | np.random.Generator | None = None,
     ) -> None:
+        recorded = _arguments(locals())
         if world is None:
             raise ShieldError("the exact shield needs world=")
-        recorded = {
-            "world": world,
-            "reverses": reverses,
-            "pair": pair,
-            "hold": hold,
-            "metric": metric,
-            "eps": eps,
-            "eps_prime": eps_prime,
-            "max_length": max_length,
-            "budget": budget,
-            "threshold": threshold,
-            "unknown": unknown,
-            "key": key,
-            "state_of": state_of,
-            "labels": labels,
-            "goals": goals,
-            "masked": masked,
-            "seed": seed,
-        }
         if isinstance(env, gymnasium.Env):
             lts.check_world(world)
-        self._setup(
-            env,
-            recorded,
-            key=key,
-            state_of=state_of,
-            labels=labels,
-            goals=goals,
-            masked=masked,
-            seed=seed,
-        )
+        self._setup(env, recorded)
         self.unknown = check_option("unknown", unknown, UNKNOWN_STATES)
         if reverses is None:
             reverses = "probability" if threshold is not None or _stochastic(world) else "actions"
-        if isinstance(reverses, str) and reverses == "probability" and threshold is None:
+        if threshold is None and kind_of(reverses).threshold == "required":
             threshold = DEFAULT_THRESHOLD
         kind, self.definition = define(
             reverses=reverses,
             pair=pair,
             hold=hold,
-            metric=check_metric("metric", metric),
+            metric=metric,
             eps=eps,
             eps_prime=eps_prime,
             max_length=max_length,
@@ -1072,10 +1050,12 @@ class ReturnLearner:
 
         Parameters
         ----------
-        s, t : hashable
-            The states before and after.
+        s : hashable
+            The state before.
         a : hashable
             The action's label.
+        t : hashable
+            The state after.
         terminated : bool
             Whether the episode ended in ``t``.
         goal : bool
@@ -1355,19 +1335,7 @@ class LearnedShield(ReversibilityShield):
         masked: str = "replace",
         seed: int | np.random.Generator | None = None,
     ) -> None:
-        recorded = {
-            "learner": learner,
-            "threshold": threshold,
-            "reverse_pairs": reverse_pairs,
-            "learn": learn,
-            "unknown": unknown,
-            "key": key,
-            "state_of": state_of,
-            "labels": labels,
-            "goals": goals,
-            "masked": masked,
-            "seed": seed,
-        }
+        recorded = _arguments(locals())
         if not isinstance(learner, ReversibilityLearner | ReturnLearner):
             raise ShieldTypeError(
                 f"learner={learner!r} is {type(learner).__name__}, expected a "
@@ -1376,16 +1344,7 @@ class LearnedShield(ReversibilityShield):
         _require_bool("learn", learn)
         if reverse_pairs is not None and not isinstance(reverse_pairs, Mapping):
             raise ShieldTypeError(f"reverse_pairs={reverse_pairs!r} must be a mapping or None")
-        self._setup(
-            env,
-            recorded,
-            key=key,
-            state_of=state_of,
-            labels=labels,
-            goals=goals,
-            masked=masked,
-            seed=seed,
-        )
+        self._setup(env, recorded)
         self.unknown = check_option("unknown", unknown, UNKNOWN)
         self.learner = learner
         self.learn = learn
