@@ -18,6 +18,7 @@ __all__ = [
     "EXAMPLES",
     "SOKOBAN_LEVEL",
     "door",
+    "probabilistic_ledge",
     "pushing_corridor",
     "slippery_ledge",
     "sokoban",
@@ -73,6 +74,64 @@ def slippery_ledge() -> nx.MultiDiGraph:
             ("edge", "wait", "edge"),
         ]
     )
+    G.graph["initial"] = "safe"
+    return G
+
+
+def probabilistic_ledge(slip: float = 0.2, back_slip: float = 0.1) -> nx.MultiDiGraph:
+    """The slippery ledge with probabilities: a Markov decision process.
+
+    From ``"safe"``, ``"step"`` reaches ``"edge"``, or slips over it to
+    ``"fallen"`` with probability ``slip``; from the edge ``"back"`` returns
+    to ``"safe"``, or slips with probability ``back_slip``, and ``"wait"``
+    stays; nothing returns from ``"fallen"``. Every edge carries ``prob``.
+    With the defaults, ``("safe", "step")`` gets back with probability
+    ``0.8 * 0.9 = 0.72``. (:func:`slippery_ledge` is the same world without
+    probabilities.)
+
+    Parameters
+    ----------
+    slip : float
+        The probability that ``"step"`` falls, in ``[0, 1)``.
+    back_slip : float
+        The probability that ``"back"`` falls, in ``[0, 1)``.
+
+    Returns
+    -------
+    networkx.MultiDiGraph
+        States ``"safe"``, ``"edge"``, ``"fallen"``; ``G.graph["initial"]`` is ``"safe"``.
+
+    Raises
+    ------
+    LtsTypeError
+        If a probability is not a real number.
+    LtsError
+        If a probability is not in ``[0, 1)``.
+
+    Examples
+    --------
+    >>> G = probabilistic_ledge()
+    >>> sorted((s, a, t, d["prob"]) for s, t, a, d in G.edges(keys=True, data=True))
+    ... # doctest: +NORMALIZE_WHITESPACE
+    [('edge', 'back', 'fallen', 0.1), ('edge', 'back', 'safe', 0.9),
+     ('edge', 'wait', 'edge', 1.0), ('safe', 'step', 'edge', 0.8), ('safe', 'step', 'fallen', 0.2)]
+    """
+    for name, value in (("slip", slip), ("back_slip", back_slip)):
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise LtsTypeError(f"{name}={value!r} must be a probability in [0, 1)")
+        if not 0 <= value < 1:
+            raise LtsError(f"{name}={value!r} must be a probability in [0, 1)")
+    G = nx.MultiDiGraph()
+    G.add_nodes_from(["safe", "edge", "fallen"])
+    for s, a, t, p in (
+        ("safe", "step", "edge", 1 - slip),
+        ("safe", "step", "fallen", slip),
+        ("edge", "back", "safe", 1 - back_slip),
+        ("edge", "back", "fallen", back_slip),
+        ("edge", "wait", "edge", 1.0),
+    ):
+        if p > 0:
+            G.add_edge(s, t, key=a, prob=float(p))
     G.graph["initial"] = "safe"
     return G
 
@@ -285,6 +344,7 @@ def sokoban(level: str = SOKOBAN_LEVEL) -> nx.MultiDiGraph:
 
 EXAMPLES: dict[str, Callable[[], nx.MultiDiGraph]] = {
     "door": door,
+    "probabilistic-ledge": probabilistic_ledge,
     "pushing-corridor": pushing_corridor,
     "slippery-ledge": slippery_ledge,
     "sokoban": sokoban,

@@ -27,6 +27,7 @@ __all__ = [
     "hanoi",
     "lava_grid",
     "migrations",
+    "probabilistic_ledge",
     "sliding_puzzle",
 ]
 
@@ -157,6 +158,64 @@ def counter(n: int = 5) -> tuple[int, Successors]:
         yield "reset", 0
 
     return 0, successors
+
+
+def probabilistic_ledge(
+    slip: float = 0.2, back_slip: float = 0.1
+) -> tuple[str, Callable[[str], Iterator[tuple[str, str, float]]]]:
+    """The slippery ledge as a probabilistic system: successors with probabilities.
+
+    ``successors(state)`` yields ``(action, next_state, probability)``
+    triples, so :func:`lts.explore` records ``prob`` and the world is a
+    Markov decision process: from ``"safe"``, ``"step"`` reaches ``"edge"``
+    or falls (probability ``slip``); from the edge, ``"back"`` returns to
+    ``"safe"`` or falls (``back_slip``), ``"wait"`` stays. It explores to
+    :func:`lts.examples.probabilistic_ledge`.
+
+    Parameters
+    ----------
+    slip, back_slip : float
+        The probabilities of falling, in ``[0, 1)``.
+
+    Returns
+    -------
+    (initial, successors)
+        ``"safe"`` and the successor function for :func:`lts.explore`.
+
+    Raises
+    ------
+    LtsTypeError
+        If a probability is not a real number.
+    LtsError
+        If a probability is not in ``[0, 1)``.
+
+    Examples
+    --------
+    >>> start, successors = probabilistic_ledge()
+    >>> list(successors("safe"))
+    [('step', 'edge', 0.8), ('step', 'fallen', 0.2)]
+    """
+    for name, value in (("slip", slip), ("back_slip", back_slip)):
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise LtsTypeError(f"{name}={value!r} must be a probability in [0, 1)")
+        if not 0 <= value < 1:
+            raise LtsError(f"{name}={value!r} must be a probability in [0, 1)")
+    moves = {
+        "safe": [("step", "edge", 1 - slip), ("step", "fallen", slip)],
+        "edge": [
+            ("back", "safe", 1 - back_slip),
+            ("back", "fallen", back_slip),
+            ("wait", "edge", 1.0),
+        ],
+        "fallen": [],
+    }
+
+    def successors(state: str) -> Iterator[tuple[str, str, float]]:
+        for action, target, p in moves[state]:
+            if p > 0:
+                yield action, target, float(p)
+
+    return "safe", successors
 
 
 def migrations(versions: int = 3) -> tuple[tuple[int, bool, bool], Successors]:
@@ -457,5 +516,6 @@ SYSTEMS: dict[str, Callable[[], tuple[Any, Successors, Any]]] = {
     "hanoi": _plain(hanoi),
     "lava-grid": lava_grid,
     "migrations": _plain(migrations),
+    "probabilistic-ledge": _plain(probabilistic_ledge),
     "sliding-puzzle": _plain(sliding_puzzle),
 }
