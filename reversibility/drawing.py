@@ -162,19 +162,13 @@ def to_dot(
     from networkx.drawing.nx_pydot import to_pydot
 
     P = picture_graph(G, report=report, witness=witness)
-    # pydot needs its attribute values quoted where DOT would misread them.
-    for _, d in P.nodes(data=True):
-        d["label"] = _quote(d["label"])
-    for _, _, d in P.edges(data=True):
-        d["label"] = _quote(d["label"])
+    # pydot quotes and escapes each value once (quoting here too would escape twice).
+    for u, v, k in list(P.edges(keys=True)):
+        P.edges[u, v, k].pop("key", None)
     P.graph["graph"] = {"rankdir": "LR"}
     dot = to_pydot(P)
     text: str = dot.to_string()
     return text
-
-
-def _quote(label: str) -> str:
-    return '"' + label.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
 def write_dot(

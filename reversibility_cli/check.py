@@ -574,7 +574,13 @@ strong holding, reverses=actions)
             depth = getattr(args, "depth", None)
             if depth is None and report.n_states > _WHOLE_PICTURE:
                 depth = 1
-            drawing.draw_png(graph.get(), args.png, report=report, pairs=shown or None, depth=depth)
+            drawing.draw_png(
+                graph.get(),
+                args.png,
+                report=report,
+                pairs=shown[: drawing.FOCUS_PAIRS] or None,
+                depth=depth,
+            )
     if args.fail_on_irreversible and not report:
         return EXIT_IRREVERSIBLE
     return 0
