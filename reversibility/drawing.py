@@ -233,6 +233,11 @@ def focus(
     LtsError
         If a pair is not an enabled pair of the report.
 
+    Notes
+    -----
+    ``O(k (n + m))`` for ``k`` pairs: one trace each, and a breadth-first
+    search to ``depth`` over the transitions both ways.
+
     Examples
     --------
     >>> from lts.examples import door
@@ -241,11 +246,6 @@ def focus(
     ['broken', 'closed']
     >>> sorted(focus(G, check(G), depth=1))
     ['broken', 'closed', 'open']
-
-    Notes
-    -----
-    ``O(k (n + m))`` for ``k`` pairs: one trace each, and a breadth-first
-    search to ``depth`` over the transitions both ways.
     """
     lts.check_world(G)
     if not isinstance(report, CheckReport):
@@ -274,7 +274,7 @@ def _rings(G: nx.MultiDiGraph, core: set[Any], depth: int) -> dict[Any, int]:
     dist = dict.fromkeys(core, 0)
     layer = set(core)
     for k in range(1, depth + 1):
-        nxt = set()
+        nxt: set[Any] = set()
         for x in layer:
             nxt.update(y for y in G.successors(x) if y not in dist)
             nxt.update(y for y in G.predecessors(x) if y not in dist)
@@ -378,6 +378,11 @@ def draw_png(
         If the picture would hold more than ``max_states`` states: the message
         says to choose a smaller ``--depth`` (of ``reversibility check --png``).
 
+    Notes
+    -----
+    ``O(n + m)`` for the picture's ``n`` states and ``m`` transitions after
+    :func:`focus`; matplotlib's drawing dominates.
+
     Examples
     --------
     >>> import tempfile, pathlib
@@ -386,11 +391,6 @@ def draw_png(
     >>> draw_png(door(), out)
     >>> out.read_bytes()[:4]
     b'\\x89PNG'
-
-    Notes
-    -----
-    ``O(n + m)`` for the picture's ``n`` states and ``m`` transitions after
-    :func:`focus`; matplotlib's drawing dominates.
     """
     lts.check_world(G)
     require_path(path)

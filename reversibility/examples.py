@@ -27,11 +27,11 @@ __all__ = [
     "hanoi",
     "lava_grid",
     "migrations",
-    "probabilistic_ledge",
+    "probabilistic_ledge_system",
     "sliding_puzzle",
 ]
 
-Successors = Callable[[Any], Iterator[tuple[Hashable, Any]]]
+Successors = Callable[[Any], Iterator[tuple[Any, ...]]]
 
 _MOVES = {"up": (-1, 0), "down": (1, 0), "left": (0, -1), "right": (0, 1)}
 
@@ -160,7 +160,7 @@ def counter(n: int = 5) -> tuple[int, Successors]:
     return 0, successors
 
 
-def probabilistic_ledge(
+def probabilistic_ledge_system(
     slip: float = 0.2, back_slip: float = 0.1
 ) -> tuple[str, Callable[[str], Iterator[tuple[str, str, float]]]]:
     """The slippery ledge as a probabilistic system: successors with probabilities.
@@ -191,7 +191,7 @@ def probabilistic_ledge(
 
     Examples
     --------
-    >>> start, successors = probabilistic_ledge()
+    >>> start, successors = probabilistic_ledge_system()
     >>> list(successors("safe"))
     [('step', 'edge', 0.8), ('step', 'fallen', 0.2)]
     """
@@ -516,6 +516,6 @@ SYSTEMS: dict[str, Callable[[], tuple[Any, Successors, Any]]] = {
     "hanoi": _plain(hanoi),
     "lava-grid": lava_grid,
     "migrations": _plain(migrations),
-    "probabilistic-ledge": _plain(probabilistic_ledge),
+    "probabilistic-ledge": _plain(probabilistic_ledge_system),
     "sliding-puzzle": _plain(sliding_puzzle),
 }

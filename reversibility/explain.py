@@ -27,7 +27,7 @@ import networkx as nx
 import lts
 from reversibility.definition import GUARANTEES, PAIRS
 from reversibility.errors import OptionError, OptionTypeError
-from reversibility.kinds import REVERSES
+from reversibility.kinds import KINDS, REVERSES
 
 __all__ = ["CONFORMANT_LENGTH", "Alternative", "Explanation", "explain", "weaker_definitions"]
 
@@ -317,7 +317,9 @@ def weaker_definitions(
             raise OptionTypeError(f"{name}={value!r} must be a str")
     if not isinstance(probabilistic, bool):
         raise OptionTypeError(f"probabilistic={probabilistic!r} must be a bool")
-    chosen = (reverses, "strong" if reverses == "probability" else hold)
+    if reverses not in KINDS:
+        raise OptionError(f"reverses={reverses!r} must be one of {', '.join(REVERSES)}")
+    chosen = (reverses, "strong" if _numeric(reverses) else hold)
     if chosen not in _IMPLIES:
         raise OptionError(
             f"reverses={reverses!r} with hold={hold!r} is not one of the definitions explained: "
@@ -373,6 +375,14 @@ def explain(
     OptionTypeError, OptionError
         On an option that is not a definition.
 
+    Notes
+    -----
+    Each weaker definition costs one :func:`~reversibility.is_reversible` of the pair,
+    and its way back one search: breadth-first for a sequence (:math:`O(n + m)`),
+    over sets of states for a sequence that always works (bounded by
+    ``max_length`` or :data:`CONFORMANT_LENGTH` and the search budget), a fixpoint for a
+    strategy (:math:`O(n + m)`). The probabilities are computed once for the world.
+
     Examples
     --------
     A counter modulo 3: ``inc`` is not undone by one action, but by two more:
@@ -388,14 +398,6 @@ def explain(
       outcomes: 0
       from 0: 'inc' reaches 1, not 2
       from 0: 'reset' reaches 0, not 2
-
-    Notes
-    -----
-    Each weaker definition costs one :func:`~reversibility.is_reversible` of the pair,
-    and its way back one search: breadth-first for a sequence (:math:`O(n + m)`),
-    over sets of states for a sequence that always works (bounded by
-    ``max_length`` or :data:`CONFORMANT_LENGTH` and the search budget), a fixpoint for a
-    strategy (:math:`O(n + m)`). The probabilities are computed once for the world.
     """
     lts.check_world(G)
     if not isinstance(pair, str) or pair not in PAIRS:
@@ -421,15 +423,30 @@ def explain(
     if not chosen:
         for rev, h in weaker_definitions(reverses, hold, probabilistic=probabilistic):
             alternatives.append(_try(G, s, a, rev, h, pair, max_length, cache))
-    tries = _tries(G, s, a, outcomes, hold) if reverses == "actions" else ()
+    tries = _tries(G, s, a, outcomes, hold) if _one_step(reverses) else ()
     value = None
-    if reverses == "probability":
+    if _numeric(reverses):
         if cache["probabilities"] is None:
             cache["probabilities"] = rv.reversibility_probability(G)
         value = float(cache["probabilities"][s, a])
     return Explanation(
         s, a, reverses, pair, hold, chosen, outcomes, tries, tuple(alternatives), value, threshold
     )
+
+
+def _numeric(reverses: str) -> bool:
+    """Whether the kind answers with a probability of getting back."""
+    return bool(KINDS[reverses].probabilities)
+
+
+def _one_step(reverses: str) -> bool:
+    """Whether the kind's reverses are single actions."""
+    return bool(KINDS[reverses].reach == "step")
+
+
+def _bounded(reverses: str) -> bool:
+    """Whether the kind's reverses are sequences (bounded in length when strong)."""
+    return bool(KINDS[reverses].length != "none")
 
 
 def _has_probabilities(G: nx.MultiDiGraph) -> bool:
@@ -442,7 +459,7 @@ def _describe(reverses: str, pair: str, hold: str) -> str:
 
 def _flags(reverses: str, hold: str) -> str:
     flags = f"--reverses {reverses}"
-    if reverses != "probability" and hold != "strong":
+    if not _numeric(reverses) and hold != "strong":
         flags += f" --hold {hold}"
     return flags
 
@@ -459,7 +476,7 @@ def _try(
 ) -> Alternative:
     import reversibility as rv
 
-    if reverses == "probability":
+    if _numeric(reverses):
         if cache["probabilities"] is None:
             cache["probabilities"] = rv.reversibility_probability(G)
         p = float(cache["probabilities"][s, a])
@@ -467,10 +484,10 @@ def _try(
         if p <= 0:
             return Alternative(reverses, hold, flags, False, "", p)
         return Alternative(reverses, hold, flags, True, f"getting back with probability {p:.6g}", p)
-    options = {}
-    if reverses == "sequences":
-        options["max_length"] = max_length or (CONFORMANT_LENGTH if hold == "strong" else None)
-    ok = rv.is_reversible(G, s, a, reverses=reverses, pair=pair, hold=hold, **options)
+    length = None
+    if _bounded(reverses):
+        length = max_length or (CONFORMANT_LENGTH if hold == "strong" else None)
+    ok = rv.is_reversible(G, s, a, reverses=reverses, pair=pair, hold=hold, max_length=length)
     flags = _flags(reverses, hold)
     if not ok:
         return Alternative(reverses, hold, flags, False)
@@ -488,10 +505,10 @@ def _way_back(
     for t in outcomes:
         if t == s:
             way = "staying"
-        elif reverses == "actions":
+        elif _one_step(reverses):
             back = sorted((b for b in lts.enabled(G, t) if _undoes(G, t, b, s, hold)), key=repr)
-            way = f"the action {back[0]!r}" if back else ""
-        elif reverses == "sequences":
+            way = f"doing {back[0]!r}" if back else ""
+        elif _bounded(reverses):
             way = _sequence(G, t, s, hold)
         else:
             if strategy is None:
@@ -531,7 +548,7 @@ def _sequence(G: nx.MultiDiGraph, t: Any, s: Any, hold: str) -> str:
 
 
 def _strategy(G: nx.MultiDiGraph, strategy: Any, t: Any, s: Any) -> str:
-    steps = []
+    steps: list[str] = []
     x = t
     while x != s and x in strategy.policy and len(steps) < _STRATEGY_STEPS:
         b = strategy.policy[x]

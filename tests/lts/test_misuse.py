@@ -554,6 +554,11 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
         ("unhashable action", lambda: lts.post_sequence(G, [0], [["a"]]), TYPE),
     ],
     # lts.examples
+    "lts.examples.probabilistic_ledge": [
+        ("slip 1", lambda: lts.examples.probabilistic_ledge(1), VALUE),
+        ("slip None", lambda: lts.examples.probabilistic_ledge(None), TYPE),
+        ("back_slip negative", lambda: lts.examples.probabilistic_ledge(0.1, -0.1), VALUE),
+    ],
     "lts.examples.wheel_line": [
         ("negative length", lambda: lts.examples.wheel_line(-1), VALUE),
         ("string length", lambda: lts.examples.wheel_line("x"), TYPE),

@@ -33,6 +33,7 @@ import reversibility.drawing
 import reversibility.empirical
 import reversibility.errors
 import reversibility.examples
+import reversibility.explain
 import reversibility.holding
 import reversibility.kinds
 import reversibility.model
@@ -71,6 +72,7 @@ MODULES = [
     reversibility.empirical,
     reversibility.errors,
     reversibility.examples,
+    reversibility.explain,
     reversibility.holding,
     reversibility.kinds,
     reversibility.model,
@@ -129,6 +131,12 @@ def _learned() -> ReversibilityLearner:
 # Public callables that take no value that could be bad, with the reason.
 NO_BAD_VALUES = {
     "reversibility.checking.CheckReport": "the record check() builds from a validated world",
+    "reversibility.explain.Explanation": "the record explain() builds from a validated pair",
+    "reversibility.explain.Explanation.line": "takes no parameters",
+    "reversibility.explain.Explanation.lines": "takes no parameters",
+    "reversibility.explain.Explanation.to_dict": "takes no parameters",
+    "reversibility.explain.Alternative": "the record explain() builds for each definition tried",
+    "reversibility.explain.Alternative.to_dict": "takes no parameters",
     "reversibility.checking.CheckReport.summary": "takes no parameters",
     "reversibility.checking.CheckReport.to_dict": "takes no parameters",
     "reversibility.reversals.ConformantResult": "the record conformant_reversal() returns",
@@ -668,6 +676,45 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
         ("world None", lambda: reversibility.drawing.draw_png(None, "x.png"), TYPE),
     ],
     # examples
+    "reversibility.examples.probabilistic_ledge_system": [
+        ("slip above 1", lambda: reversibility.examples.probabilistic_ledge_system(1.5), VALUE),
+        ("slip a string", lambda: reversibility.examples.probabilistic_ledge_system("x"), TYPE),
+        (
+            "back_slip NaN",
+            lambda: reversibility.examples.probabilistic_ledge_system(0.1, NAN),
+            VALUE,
+        ),
+    ],
+    "reversibility.explain.explain": [
+        ("None world", lambda: reversibility.explain.explain(None, 0, "a"), TYPE),
+        ("not enabled", lambda: reversibility.explain.explain(G, 0, "zz"), VALUE),
+        ("unknown reverses", lambda: reversibility.explain.explain(G, 0, "a", reverses="x"), VALUE),
+        ("pair a number", lambda: reversibility.explain.explain(G, 0, "a", pair=1), VALUE),
+        (
+            "probabilities a list",
+            lambda: reversibility.explain.explain(G, 0, "a", probabilities=[1]),
+            TYPE,
+        ),
+    ],
+    "reversibility.explain.weaker_definitions": [
+        ("reverses a number", lambda: reversibility.explain.weaker_definitions(5), TYPE),
+        ("unknown", lambda: reversibility.explain.weaker_definitions("x", "weak"), VALUE),
+        (
+            "probabilistic a string",
+            lambda: reversibility.explain.weaker_definitions(probabilistic="yes"),
+            TYPE,
+        ),
+    ],
+    "reversibility.drawing.focus": [
+        ("report None", lambda: reversibility.drawing.focus(G, None), TYPE),
+        ("depth negative", lambda: reversibility.drawing.focus(G, rv.check(G), depth=-1), VALUE),
+        ("pairs of ints", lambda: reversibility.drawing.focus(G, rv.check(G), pairs=[5]), TYPE),
+        (
+            "pair not enabled",
+            lambda: reversibility.drawing.focus(G, rv.check(G), pairs=[(0, "zz")]),
+            VALUE,
+        ),
+    ],
     "reversibility.examples.counter": [
         ("negative", lambda: reversibility.examples.counter(-1), VALUE),
         ("a float", lambda: reversibility.examples.counter(1.5), TYPE),

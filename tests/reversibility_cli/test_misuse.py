@@ -77,6 +77,12 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
     "reversibility_cli.check.add_check_options": [
         ("None", lambda: check.add_check_options(None), TYPE),
     ],
+    "reversibility_cli.check.load_system": [
+        ("not a str", lambda: check.load_system(5), TYPE),
+        ("no such system", lambda: check.load_system("nonsense"), VALUE),
+        ("no such file", lambda: check.load_system("nowhere.py:x"), VALUE),
+        ("no such name", lambda: check.load_system("reversibility.examples:nope"), VALUE),
+    ],
     "reversibility_cli.check.register": [("None", lambda: check.register(None), TYPE)],
     "reversibility_cli.check.run_check": [
         ("args None", lambda: check.run_check(None, door(), label="x"), TYPE),

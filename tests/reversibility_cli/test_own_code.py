@@ -169,7 +169,7 @@ class TestProbabilisticSystems:
         self, bank: Path, source: str, capsys: pytest.CaptureFixture[str]
     ) -> None:
         from lts.examples import probabilistic_ledge as ledge_world
-        from reversibility.examples import probabilistic_ledge
+        from reversibility.examples import probabilistic_ledge_system
 
         if source == "file":
             argv = ["--system", f"{bank}:ledge"]
@@ -183,7 +183,7 @@ class TestProbabilisticSystems:
                 sys.modules.pop("bank", None)
         elif source == "shipped system":
             argv = ["--system", "probabilistic-ledge"]
-            world = lts.explore(*probabilistic_ledge())
+            world = lts.explore(*probabilistic_ledge_system())
         else:
             argv = ["--example", "probabilistic-ledge"]
             world = ledge_world()
@@ -207,9 +207,9 @@ class TestProbabilisticSystems:
 
     def test_the_shipped_system_explores_to_the_shipped_world(self) -> None:
         from lts.examples import probabilistic_ledge as ledge_world
-        from reversibility.examples import probabilistic_ledge
+        from reversibility.examples import probabilistic_ledge_system
 
-        G = lts.explore(*probabilistic_ledge())
+        G = lts.explore(*probabilistic_ledge_system())
         H = ledge_world()
         assert sorted(G.edges(keys=True, data="prob")) == sorted(H.edges(keys=True, data="prob"))
         assert float(rv.reversibility_probability(H)["safe", "step"]) == pytest.approx(0.72)
@@ -409,7 +409,7 @@ def test_sigint_during_a_parallel_exploration(tmp_path: Path) -> None:
     assert len(children) >= 2, "the worker processes did not start"
     time.sleep(1.0)
     process.send_signal(signal.SIGINT)
-    out, err = process.communicate(timeout=60)
+    _, err = process.communicate(timeout=60)
     assert process.returncode == EXIT_INTERRUPTED, err
     assert err.strip().splitlines() == ["reversibility check: interrupted"], err
     deadline = time.monotonic() + 10
