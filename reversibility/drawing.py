@@ -324,7 +324,22 @@ def _layers(
         middle = (len(members) - 1) / 2
         for i, n in enumerate(members):
             pos[n] = (float(c), middle - i)
-    return pos
+    return _folded(pos, columns)
+
+
+def _folded(
+    pos: dict[str, tuple[float, float]], columns: dict[int, list[str]]
+) -> dict[str, tuple[float, float]]:
+    """Long pictures (more than :data:`_BAND_COLUMNS` columns) folded into bands, one under
+    the other, so that the picture stays about as wide as it is high."""
+    if len(columns) <= _BAND_COLUMNS:
+        return pos
+    height = max(len(members) for members in columns.values()) + 1.5
+    folded = {}
+    for n, (x, y) in pos.items():
+        band, column = divmod(int(x), _BAND_COLUMNS)
+        folded[n] = (float(column), y - band * height)
+    return folded
 
 
 def _short(text: str, limit: int) -> str:
@@ -436,6 +451,8 @@ def draw_png(
 
 
 _NODE_CHARS = 18
+#: Columns (breadth-first levels) side by side before a picture folds into another band.
+_BAND_COLUMNS = 10
 #: Pictures with more drawn edges than this label only the witness and the focus pairs'.
 _LABELLED_EDGES = 24
 #: The light colours of the unlabelled edges.
@@ -460,7 +477,8 @@ def _draw(
     names = {x: f"n{i}" for i, x in enumerate(order)}
     pos = _layers(G, P, names, sorted((x for x in report.initial if x in states), key=repr))
     columns = max((x for x, _ in pos.values()), default=0) + 1
-    rows = max((sum(1 for p in pos.values() if p[0] == c) for c in range(int(columns))), default=1)
+    ys = [y for _, y in pos.values()] or [0.0]
+    rows = max(ys) - min(ys) + 1
     table: list[str] = []
 
     def label(text: str, limit: int) -> str:

@@ -377,7 +377,9 @@ def explain(
 
     Notes
     -----
-    Each weaker definition costs one :func:`~reversibility.is_reversible` of the pair,
+    When the pair's outcomes cannot reach ``s`` (weak sequences: one breadth-first
+    search), no weaker definition but the probability can undo it, and none is asked.
+    Otherwise each weaker definition costs one :func:`~reversibility.is_reversible` of the pair,
     and its way back one search: breadth-first for a sequence (:math:`O(n + m)`),
     over sets of states for a sequence that always works (bounded by
     ``max_length`` or :data:`CONFORMANT_LENGTH` and the search budget), a fixpoint for a
@@ -421,8 +423,15 @@ def explain(
     cache: dict[str, Any] = {"probabilities": probabilities}
     alternatives = []
     if not chosen:
-        for rev, h in weaker_definitions(reverses, hold, probabilistic=probabilistic):
-            alternatives.append(_try(G, s, a, rev, h, pair, max_length, cache))
+        weaker = weaker_definitions(reverses, hold, probabilistic=probabilistic)
+        # Every definition tried but the probability implies that the pair's outcomes can
+        # reach s (weak sequences): when they cannot, one search answers them all.
+        back = _reach_back(G, s, outcomes, pair)
+        for rev, h in weaker:
+            if back or _numeric(rev):
+                alternatives.append(_try(G, s, a, rev, h, pair, max_length, cache))
+            else:
+                alternatives.append(Alternative(rev, h, _flags(rev, h), False))
     tries = _tries(G, s, a, outcomes, hold) if _one_step(reverses) else ()
     value = None
     if _numeric(reverses):
@@ -432,6 +441,13 @@ def explain(
     return Explanation(
         s, a, reverses, pair, hold, chosen, outcomes, tries, tuple(alternatives), value, threshold
     )
+
+
+def _reach_back(G: nx.MultiDiGraph, s: Any, outcomes: tuple[Any, ...], pair: str) -> bool:
+    """Whether every outcome (``pair="strong"``) or some (``"weak"``) has a path to ``s``."""
+    back = nx.ancestors(G, s) | {s}
+    found = (t in back for t in outcomes)
+    return all(found) if pair == "strong" else any(found)
 
 
 def _numeric(reverses: str) -> bool:

@@ -45,7 +45,7 @@ EXIT_IRREVERSIBLE = 3
 #: Worlds of at most this many states are drawn whole by ``--png`` (without ``--depth``).
 _WHOLE_PICTURE = 30
 #: Irreversible pairs explained in a report: those shown, and at most this many transitions.
-_EXPLAIN_TRANSITIONS = 2_000_000
+_EXPLAIN_TRANSITIONS = 250_000
 
 
 def _load_world(source: str) -> nx.MultiDiGraph | lts.CompiledLTS:
@@ -560,6 +560,11 @@ strong holding, reverses=actions)
                 print(report.format_witness(s, a))
             if (s, a) in explanations:
                 print(f"    why: {explanations[s, a].line()}")
+        if shown and not explanations:
+            print(
+                f"  (weaker definitions are tried in worlds of at most {_EXPLAIN_TRANSITIONS} "
+                "transitions; --explain STATE ACTION tries them for one pair)"
+            )
         hidden = len(report.irreversible) - len(shown)
         if hidden > 0 and args.show > 0:
             print(f"  ... and {hidden} more (--show N to list more)")
