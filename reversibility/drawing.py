@@ -557,7 +557,9 @@ def _draw(
         arrows=True,
         arrowsize=14,
         connectionstyle="arc3,rad=0.12",
-        node_size=2200,
+        nodelist=nodes,
+        # Where an arrow stops: about the box of the state's label (an area in points²).
+        node_size=[min(18 + 5.4 * len(node_labels[n]), 64) ** 2 for n in nodes],
     )
     edge_labels = {
         e: label(", ".join(merged[e]["labels"]), _EDGE_CHARS)
@@ -582,40 +584,40 @@ def _draw(
                 ha="center",
                 fontsize=_FONT - 1,
             )
-    handles = [
-        Line2D([], [], color=IRREVERSIBLE_COLOR, lw=2, label="irreversible transition"),
-        Line2D([], [], color=WITNESS_COLOR, lw=3, label="witness: a shortest way there"),
-        Line2D([], [], color=UNKNOWN_COLOR, lw=1, ls="--", label="unknown (frontier)"),
-        Line2D([], [], color="0.4", lw=1, label="transition"),
-        Line2D(
-            [],
-            [],
-            color=_LIGHT[IRREVERSIBLE_COLOR],
-            lw=1,
-            label="(light: away from the witness, unlabelled)",
+    colors = {P.edges[e]["color"] for e in P.edges}
+    box = {"marker": "s", "ls": "", "mfc": "white", "ms": 11}
+    entries = [
+        (
+            IRREVERSIBLE_COLOR in colors,
+            {"color": IRREVERSIBLE_COLOR, "lw": 2},
+            "irreversible transition",
         ),
-        Line2D(
-            [],
-            [],
-            marker="o",
-            ls="",
-            mfc="white",
-            mec="green",
-            mew=2.5,
-            ms=11,
-            label="initial state",
+        (
+            WITNESS_COLOR in colors,
+            {"color": WITNESS_COLOR, "lw": 3},
+            "witness: a shortest way there",
         ),
-        Line2D(
-            [],
-            [],
-            marker="o",
-            ls="",
-            mfc="white",
-            mec="black",
-            ms=11,
-            label="state (dotted: more transitions not drawn)",
+        (
+            UNKNOWN_COLOR in colors,
+            {"color": UNKNOWN_COLOR, "lw": 1, "ls": "--"},
+            "unknown: depends on the frontier",
         ),
+        (PLAIN_COLOR in colors, {"color": "0.4", "lw": 1}, "transition"),
+        (
+            bool(quiet),
+            {"color": _LIGHT[IRREVERSIBLE_COLOR], "lw": 1},
+            "light: away from the witness (no label)",
+        ),
+        (bool(initial), {**box, "mec": "green", "mew": 2.5}, "initial state"),
+        (True, {**box, "mec": "black"}, "state"),
+        (
+            bool(cut - frontier),
+            {**box, "mec": "black", "ls": ""},
+            "dotted: has transitions not drawn",
+        ),
+        (bool(frontier), {**box, "mec": "black"}, "dashed: frontier (not explored)"),
     ]
+    handles = [Line2D([], [], label=text, **style) for wanted, style, text in entries if wanted]
     shown = f"{len(states)} of {report.n_states} states"
     ax.legend(
         handles=handles,

@@ -433,3 +433,60 @@ def _cmdline(pid: int) -> str:
         return Path(f"/proc/{pid}/cmdline").read_text().replace("\0", " ")
     except OSError:
         return "(gone)"
+
+
+def _figure_of(monkeypatch: Any, draw: Any) -> Any:
+    """The matplotlib figure ``draw()`` saves."""
+    from matplotlib.figure import Figure
+
+    figures: list[Any] = []
+    save = Figure.savefig
+
+    def spy(self: Any, *args: Any, **kwargs: Any) -> None:
+        figures.append(self)
+        save(self, *args, **kwargs)
+
+    monkeypatch.setattr(Figure, "savefig", spy)
+    draw()
+    (figure,) = figures
+    return figure
+
+
+def _state_boxes(figure: Any) -> list[Any]:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    renderer = FigureCanvasAgg(figure).get_renderer()
+    return [
+        (t.get_fontsize(), t.get_bbox_patch().get_window_extent(renderer))
+        for t in figure.axes[0].texts
+        if t.get_bbox_patch() is not None and t.get_zorder() == 3
+    ]
+
+
+@pytest.mark.parametrize("size", [3, 40, 100])
+def test_states_never_overlap_and_keep_their_font(
+    size: int, tmp_path: Path, monkeypatch: Any
+) -> None:
+    from reversibility.examples import counter, migrations
+
+    start, successors = counter(size) if size != 40 else migrations(9)
+    G = lts.explore(start, successors)
+    figure = _figure_of(monkeypatch, lambda: drawing.draw_png(G, tmp_path / "x.png"))
+    boxes = _state_boxes(figure)
+    assert len(boxes) == G.number_of_nodes() <= 100
+    assert {font for font, _ in boxes} == {drawing._FONT}
+    for i, (_, a) in enumerate(boxes):
+        for _, b in boxes[i + 1 :]:
+            assert not a.overlaps(b)
+    assert figure.axes[0].get_legend() is not None
+
+
+def test_long_names_are_shortened_with_a_table(tmp_path: Path, monkeypatch: Any) -> None:
+    long = "a state whose name is far too long to draw in full"
+    G = lts.from_transitions([("s", "go somewhere quite far away indeed", long)])
+    G.graph["initial"] = "s"
+    figure = _figure_of(monkeypatch, lambda: drawing.draw_png(G, tmp_path / "x.png"))
+    labels = [t.get_text() for t in figure.axes[0].texts]
+    assert all(len(text) <= 18 for text in labels if "[" in text)
+    table = "\n".join(t.get_text() for t in figure.texts)
+    assert repr(long) in table and "'go somewhere quite far away indeed'" in table
