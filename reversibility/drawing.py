@@ -216,7 +216,7 @@ def focus(
         The world of ``report``.
     report : CheckReport
         A report of ``G``.
-    pairs : iterable of (state, action), optional
+    pairs : iterable of tuple, optional
         The pairs whose witnesses are drawn.
     depth : int
         Steps around the witnesses.
@@ -382,7 +382,7 @@ def draw_png(
         deterministic and does not use it.
     max_states : int
         Refuse a picture of more states than this (default :data:`MAX_PNG_STATES`).
-    pairs : iterable of (state, action), optional
+    pairs : iterable of tuple, optional
         With ``depth``: the pairs whose witnesses are drawn.
     depth : int, optional
         Draw the witnesses' neighbourhood to this many steps; ``None`` draws the world.

@@ -4,6 +4,9 @@ systems, saved worlds, answers that explain, pictures (issue 25; issue 27 items 
 from __future__ import annotations
 
 import json
+import re
+import shlex
+import shutil
 import signal
 import subprocess
 import sys
@@ -490,3 +493,36 @@ def test_long_names_are_shortened_with_a_table(tmp_path: Path, monkeypatch: Any)
     assert all(len(text) <= 18 for text in labels if "[" in text)
     table = "\n".join(t.get_text() for t in figure.texts)
     assert repr(long) in table and "'go somewhere quite far away indeed'" in table
+
+
+PAGE = Path(__file__).resolve().parents[2] / "docs" / "checking.md"
+CONSOLE = re.compile(r"^```console\n(.*?)^```", re.DOTALL | re.MULTILINE)
+PYTHON = re.compile(r"^```python\n(.*?)^```", re.DOTALL | re.MULTILINE)
+
+
+def _samples(text: str) -> list[tuple[str, list[str]]]:
+    samples: list[tuple[str, list[str]]] = []
+    for block in CONSOLE.findall(text):
+        for line in block.splitlines():
+            if line.startswith("$ "):
+                samples.append((line[2:], []))
+            else:
+                samples[-1][1].append(line)
+    return samples
+
+
+def test_the_checking_page_prints_what_the_program_prints(
+    tmp_path: Path, monkeypatch: Any, capsys: pytest.CaptureFixture[str]
+) -> None:
+    text = PAGE.read_text(encoding="utf-8")
+    (tmp_path / "bank.py").write_text(next(b for b in PYTHON.findall(text) if "def account" in b))
+    shutil.copy(AUT / "vasy_0_1.aut", tmp_path)
+    monkeypatch.chdir(tmp_path)
+    samples = _samples(text)
+    assert len(samples) >= 6
+    for command, shown in samples:
+        argv = shlex.split(command)
+        assert argv[0] == "reversibility"
+        main(argv[1:])
+        printed = capsys.readouterr()
+        assert (printed.out + printed.err).splitlines() == shown, command
