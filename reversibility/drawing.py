@@ -585,8 +585,8 @@ def _draw(
                 fontsize=_FONT - 1,
             )
     colors = {P.edges[e]["color"] for e in P.edges}
-    box = {"marker": "s", "ls": "", "mfc": "white", "ms": 11}
-    entries = [
+    box: dict[str, Any] = {"marker": "s", "ls": "", "mfc": "white", "ms": 11}
+    entries: list[tuple[bool, dict[str, Any], str]] = [
         (
             IRREVERSIBLE_COLOR in colors,
             {"color": IRREVERSIBLE_COLOR, "lw": 2},
