@@ -577,13 +577,16 @@ strong holding, reverses=actions)
             drawing.write_dot(graph.get(), args.dot, report=report)
         if args.png:
             depth = getattr(args, "depth", None)
+            # The pair of --explain, else the first irreversible pairs shown.
+            focus = [(account.state, account.action)] if account is not None else None
+            focus = focus or list(shown[: drawing.FOCUS_PAIRS]) or None
             if depth is None and report.n_states > _WHOLE_PICTURE:
                 depth = 1
             drawing.draw_png(
                 graph.get(),
                 args.png,
                 report=report,
-                pairs=shown[: drawing.FOCUS_PAIRS] or None,
+                pairs=focus,
                 depth=depth,
             )
     if args.fail_on_irreversible and not report:

@@ -526,3 +526,23 @@ def test_the_checking_page_prints_what_the_program_prints(
         main(argv[1:])
         printed = capsys.readouterr()
         assert (printed.out + printed.err).splitlines() == shown, command
+
+
+class TestProgress:
+    def _check(self, monkeypatch: Any, capsys: Any, *flags: str, tty: bool) -> str:
+        from reversibility_cli import check
+
+        monkeypatch.setattr(check._Steps, "AFTER", 0)  # every world is large
+        monkeypatch.setattr(sys.stderr, "isatty", lambda: tty)
+        assert main(["check", "--example", "door", *flags]) == EXIT_OK
+        printed = capsys.readouterr()
+        assert "example door: 3 states" in printed.out
+        return str(printed.err)
+
+    def test_a_bar_on_a_terminal(self, monkeypatch: Any, capsys: Any) -> None:
+        err = self._check(monkeypatch, capsys, tty=True)
+        assert "check" in err and "step" in err
+
+    def test_none_off_a_terminal_or_with_no_progress(self, monkeypatch: Any, capsys: Any) -> None:
+        assert self._check(monkeypatch, capsys, tty=False) == ""
+        assert self._check(monkeypatch, capsys, "--no-progress", tty=True) == ""
