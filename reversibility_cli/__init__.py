@@ -162,6 +162,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     example door: 3 states, 3 transitions, 3 enabled pairs; 2 reversible, 1 irreversible \
 (strong pairs, strong holding, reverses=actions)
       irreversible: state 'closed', action 'break'
+        why: 'break' at 'closed' is not undone by one action; no weaker definition undoes it \
+(tried --reverses sequences, strategies and --hold weak)
     0
     """
     from lts.errors import LtsTypeError, ReversibilityError

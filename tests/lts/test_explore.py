@@ -392,7 +392,7 @@ class TestLazySuccessors:
         assert sorted(fits.edges(keys=True)) == [(0, 1, "a"), (0, 2, "a"), (0, 3, "a")]
         # rv.check's rule: no transitions at the frontier, all of them elsewhere.
         report = rv.check(fits)
-        assert report.irreversible == []
+        assert list(report.irreversible) == []
         assert sorted(report.unknown) == [(0, "a")]
 
 

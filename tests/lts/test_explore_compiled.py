@@ -106,12 +106,13 @@ class TestConsumers:
     def test_classify(self, name: str, options: dict[str, Any]) -> None:
         initial, successors, key = SYSTEMS[name]()
         G, C = _both(initial, successors, key=key, max_states=40)
-        assert C.pair_dict(rv.classify(C, **options)) == rv.classify(G, **options)
+        # classify answers a mapping (Verdicts) for both kinds of world.
+        assert dict(rv.classify(C, **options)) == dict(rv.classify(G, **options))
 
     def test_classify_by_probability_and_the_probability_functions(self) -> None:
         G, C = _both("safe", ledge)
-        assert C.pair_dict(rv.classify(C, reverses="probability", threshold=0.5)) == rv.classify(
-            G, reverses="probability", threshold=0.5
+        assert dict(rv.classify(C, reverses="probability", threshold=0.5)) == dict(
+            rv.classify(G, reverses="probability", threshold=0.5)
         )
         assert rv.reversibility_probability(C) == rv.reversibility_probability(G)
         assert rv.return_probability(C, {"safe"}) == rv.return_probability(G, {"safe"})
