@@ -154,6 +154,9 @@ class Explanation:
     probability, threshold : float or None
         With ``reverses="probability"``: the probability of getting back, and the
         threshold it is compared with.
+    truncated : bool
+        Whether an outcome reaches the frontier of a bounded exploration: a weaker
+        definition's "irreversible" then holds in the explored part only.
 
     Examples
     --------
@@ -174,6 +177,7 @@ class Explanation:
     alternatives: tuple[Alternative, ...] = field(default=())
     probability: float | None = None
     threshold: float | None = None
+    truncated: bool = False
 
     @property
     def weaker(self) -> Alternative | None:
@@ -213,6 +217,11 @@ class Explanation:
         kinds = [r for r in kinds if r != self.reverses] or kinds
         weak = any(alt.hold == "weak" for alt in self.alternatives)
         tried = f"--reverses {', '.join(kinds)}" + (" and --hold weak" if weak else "")
+        if self.truncated:
+            return (
+                f"{head}; no weaker definition undoes it in the explored part, which its "
+                f"outcomes leave (tried {tried}; explore further: --max-states, --max-depth)"
+            )
         return f"{head}; no weaker definition undoes it (tried {tried})"
 
     def lines(self) -> list[str]:
@@ -240,7 +249,7 @@ class Explanation:
             elif alt.probability is not None:
                 answer = f"gets back with probability {alt.probability:.6g}"
             else:
-                answer = "irreversible"
+                answer = "irreversible" + (" in the explored part" if self.truncated else "")
             out.append(f"    {alt.flags}: {answer}")
         out.append(f"  {self.line()}")
         return out
@@ -269,6 +278,7 @@ class Explanation:
             "way_back": None if found is None else found.way_back,
             "probability": self.probability,
             "threshold": self.threshold,
+            "truncated": self.truncated,
             "line": self.line(),
         }
 
@@ -438,9 +448,37 @@ def explain(
         if cache["probabilities"] is None:
             cache["probabilities"] = rv.reversibility_probability(G)
         value = float(cache["probabilities"][s, a])
+    truncated = _leaves(G, outcomes)
     return Explanation(
-        s, a, reverses, pair, hold, chosen, outcomes, tries, tuple(alternatives), value, threshold
+        s,
+        a,
+        reverses,
+        pair,
+        hold,
+        chosen,
+        outcomes,
+        tries,
+        tuple(alternatives),
+        value,
+        threshold,
+        truncated,
     )
+
+
+def _leaves(G: nx.MultiDiGraph, outcomes: tuple[Any, ...]) -> bool:
+    """Whether some outcome reaches a frontier state (``G.graph["frontier"]``)."""
+    frontier = G.graph.get("frontier") or ()
+    if isinstance(frontier, str | bytes) or not frontier:
+        return False
+    seen = {x for x in frontier if x in G}
+    todo = list(seen)
+    while todo:
+        y = todo.pop()
+        for x in G.predecessors(y):
+            if x not in seen:
+                seen.add(x)
+                todo.append(x)
+    return any(t in seen for t in outcomes)
 
 
 def _reach_back(G: nx.MultiDiGraph, s: Any, outcomes: tuple[Any, ...], pair: str) -> bool:

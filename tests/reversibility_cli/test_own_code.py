@@ -546,3 +546,21 @@ class TestProgress:
     def test_none_off_a_terminal_or_with_no_progress(self, monkeypatch: Any, capsys: Any) -> None:
         assert self._check(monkeypatch, capsys, tty=False) == ""
         assert self._check(monkeypatch, capsys, "--no-progress", tty=True) == ""
+
+
+def test_a_bounded_exploration_never_says_no_way_back_for_sure() -> None:
+    """Truncation is never irreversibility: a "no" that depends on the frontier says so."""
+    from reversibility.explain import explain
+
+    def successors(x: int) -> list[tuple[str, int]]:
+        return [("inc", x + 1)] + ([("back", x - 2)] if x >= 4 else [])
+
+    bounded = lts.explore(0, successors, max_depth=3)
+    report = rv.check(bounded)
+    assert (1, "inc") in report.irreversible
+    E = explain(bounded, 1, "inc")
+    assert E.truncated and E.weaker is None
+    assert "in the explored part, which its outcomes leave" in E.line()
+    # Explored further, the world has the way back the bounded one could not see.
+    whole = lts.explore(0, successors, max_depth=8)
+    assert explain(whole, 3, "inc").weaker is not None
