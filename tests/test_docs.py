@@ -233,6 +233,15 @@ CONSOLE_EXEMPT = {
 }  # fmt: skip
 
 
+#: Pages whose console samples another test runs, with what it adds.
+CONSOLE_RUN_ELSEWHERE = {
+    "checking.md": "tests/reversibility_cli/test_own_code.py::"
+    "test_the_checking_page_prints_what_the_program_prints runs every sample of the page "
+    "with the page's bank.py and vasy_0_1.aut beside it, comparing standard error and the "
+    "samples that exit with an error too",
+}
+
+
 def test_every_console_sample_of_ours_is_run_or_exempt() -> None:
     """A new ``$ reversibility`` sample is run by :func:`test_console_samples` unless listed."""
     samples = {(s.page, s.command) for page in CONSOLE_PAGES for s in ours(page)}
@@ -258,7 +267,9 @@ def run_console(sample: Sample, cwd: Path) -> subprocess.CompletedProcess[str]:
 
 
 def to_run(name: str) -> list[Sample]:
-    """The console samples of ours on a page that the suite runs."""
+    """The console samples of ours on a page that the suite runs here."""
+    if name in CONSOLE_RUN_ELSEWHERE:
+        return []
     return [s for s in ours(name) if (name, s.command) not in CONSOLE_EXEMPT]
 
 
