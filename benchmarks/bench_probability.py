@@ -29,7 +29,9 @@ targets are the goals. Paths are long, so value iteration needs many sweeps
 and its stopping rule is far off: the hard case for sound methods.
 
 Run: ``python benchmarks/bench_probability.py`` (``--quick`` for 10⁵ transitions;
-``--part strategies`` for the second part alone).
+``--large`` for 10⁷, about 980 × 980 cells: several GB and tens of minutes, most
+of them in the two numeric answers; ``--part strategies`` for the second part
+alone).
 """
 
 from __future__ import annotations
@@ -153,7 +155,11 @@ def value_iteration(C: CompiledLTS, goals: np.ndarray, tol: float) -> np.ndarray
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="10⁵ transitions instead of 10⁶")
+    sizes = parser.add_mutually_exclusive_group()
+    sizes.add_argument("--quick", action="store_true", help="10⁵ transitions instead of 10⁶")
+    sizes.add_argument(
+        "--large", action="store_true", help="10⁷ transitions instead of 10⁶ (several GB)"
+    )
     parser.add_argument(
         "--repeat", type=int, default=3, help="best of this many runs of the regions"
     )
@@ -167,7 +173,7 @@ def main() -> None:
         "--goals", type=int, default=100, help="goals of the strategies part (default: 100)"
     )
     args = parser.parse_args()
-    size = 100_000 if args.quick else 1_000_000
+    size = 100_000 if args.quick else 10_000_000 if args.large else 1_000_000
     if args.part != "strategies":
         probability_part(size, args.repeat)
     if args.part != "probability":
@@ -229,8 +235,8 @@ def probability_part(size: int, repeat: int) -> None:
     print(f"probability 0: {zero} states, probability 1: {one}, numeric: {C.n_states - zero - one}")
     print(f"ours  prob0/1   {t_regions * 1e3:9.1f} ms")
     print(
-        f"ours  Pmax      {t_prob * 1e3:9.1f} ms  ({ours.iterations} sweeps, "
-        f"bound {ours.bound:.2g})"
+        f"ours  Pmax      {t_prob * 1e3:9.1f} ms  ({ours.iterations} sweeps, then "
+        f"{ours.method}; bound {ours.bound:.2g}; load average {os.getloadavg()[0]:.2f})"
     )
     try:
         import stormpy
@@ -255,6 +261,7 @@ def probability_part(size: int, repeat: int) -> None:
     )
     print(f"Storm prob0/1   {t_s01 * 1e3:9.1f} ms   ratio ours/Storm {t_regions / t_s01:.2f}x")
     print(f"Storm Pmax      {t_sval * 1e3:9.1f} ms   ratio ours/Storm {t_prob / t_sval:.2f}x")
+    print(f"load average: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f}")
     print(f"regions agree with Storm's: {agree}")
     print(f"largest difference of the values: {np.max(np.abs(storm_values - ours.array)):.2g}")
 

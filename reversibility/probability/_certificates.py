@@ -56,7 +56,9 @@ UNIT_ROUNDOFF = 2.0**-53
 #: An absolute allowance per term for underflow (products below the normal range).
 TINY = 2.0**-900
 #: Rounds of policy iteration before it gives up (the caller then goes on otherwise).
-POLICY_ITERATION_BUDGET = 100
+#: Generous: the rounds grow with the world's diameter (about 20 on a grid of
+#: 310 × 310 cells, 40 on 537 × 537), and each one strictly improves the policy.
+POLICY_ITERATION_BUDGET = 1000
 #: Refinement steps of one policy's value (each gains about ``-log10(u · cond)`` digits).
 REFINEMENT_STEPS = 4
 #: Rounds of lengthening the stay vector ``w`` of the upper certificate.
@@ -173,9 +175,19 @@ class Quotient:
         return is_best[first]
 
     def factor(self, rows: IndexArray) -> Any:
-        """The sparse LU factors of ``I - M[rows]``, to solve with ``.solve(rhs)``."""
+        """The sparse LU factors of ``I - M[rows]``, to solve with ``.solve(rhs)``.
+
+        The columns are ordered to reduce fill (COLAMD) and the pivots are
+        taken on the diagonal, without row interchanges: ``I - M[rows]`` is a
+        nonsingular M-matrix (a policy of the collapsed MDP leaves every
+        node with positive probability), so is every principal submatrix of
+        it, and elimination in any symmetric order keeps positive pivots
+        with bounded growth. That halves the factorisations' time on large
+        worlds against partial pivoting; nothing sound rests on it (the
+        certificates check the answer, not the factors).
+        """
         A = sp.identity(len(rows), format="csc") - self.M[rows].tocsc()
-        return splu(A)
+        return splu(A, permc_spec="COLAMD", diag_pivot_thresh=0.0)
 
     def residuals(
         self, rows: IndexArray, vh: FloatArray, vl: FloatArray, *, constants: bool = True
