@@ -59,6 +59,9 @@ TINY = 2.0**-900
 #: Generous: the rounds grow with the world's diameter (about 20 on a grid of
 #: 310 × 310 cells, 40 on 537 × 537), and each one strictly improves the policy.
 POLICY_ITERATION_BUDGET = 1000
+#: A policy's factorisation in the order of an earlier one is kept while its
+#: fill is at most this times the fill of that earlier one in its own order.
+REORDER_FILL = 1.5
 #: Refinement steps of one policy's value (each gains about ``-log10(u · cond)`` digits).
 REFINEMENT_STEPS = 4
 #: Rounds of lengthening the stay vector ``w`` of the upper certificate.
@@ -127,6 +130,22 @@ def cascade_sums(terms: FloatArray, ptr: IndexArray) -> tuple[FloatArray, FloatA
     return total, bound
 
 
+class Factors:
+    """LU factors of ``A`` or of ``A[p][:, p]`` (symmetrically permuted by ``p``): ``solve(b)``."""
+
+    def __init__(self, lu: Any, order: IndexArray | None) -> None:
+        self.lu = lu
+        self.order = order
+
+    def solve(self, b: FloatArray) -> FloatArray:
+        """``A⁻¹ b`` for a vector ``b``."""
+        if self.order is None:
+            return np.asarray(self.lu.solve(b))
+        x = np.empty_like(b)
+        x[self.order] = self.lu.solve(b[self.order])
+        return x
+
+
 class Quotient:
     """The collapsed MDP: rows (pairs) grouped by node, ``q = M v + reward``, and its exact rows.
 
@@ -165,6 +184,8 @@ class Quotient:
         # The mass leaving each row's node, enclosed: [leave_lo, leave_hi].
         self.leave_lo = leave * (1.0 - 2.0 * k * UNIT_ROUNDOFF)
         self.leave_hi = leave * (1.0 + 2.0 * k * UNIT_ROUNDOFF)
+        self._order: IndexArray | None = None
+        self._fill = 0
 
     def greedy(self, v: FloatArray) -> IndexArray:
         """Per node, the first row attaining ``max q`` for ``v``."""
@@ -174,20 +195,32 @@ class Quotient:
         _, first = np.unique(self.group_of_row[is_best], return_index=True)
         return is_best[first]
 
-    def factor(self, rows: IndexArray) -> Any:
+    def factor(self, rows: IndexArray) -> Factors:
         """The sparse LU factors of ``I - M[rows]``, to solve with ``.solve(rhs)``.
 
-        The columns are ordered to reduce fill (COLAMD) and the pivots are
-        taken on the diagonal, without row interchanges: ``I - M[rows]`` is a
-        nonsingular M-matrix (a policy of the collapsed MDP leaves every
-        node with positive probability), so is every principal submatrix of
-        it, and elimination in any symmetric order keeps positive pivots
-        with bounded growth. That halves the factorisations' time on large
-        worlds against partial pivoting; nothing sound rests on it (the
-        certificates check the answer, not the factors).
+        The pivots are taken on the diagonal, without row interchanges:
+        ``I - M[rows]`` is a nonsingular M-matrix (a policy of the collapsed
+        MDP leaves every node with positive probability), so is every
+        principal submatrix of it, and elimination in any symmetric order
+        keeps positive pivots with bounded growth. The order is a
+        fill-reducing one (COLAMD) computed for the first policy factored
+        and reused for the next ones (their patterns differ in the rows
+        switched), recomputed when the fill grows by half: the ordering is
+        about a third of a factorisation's time on large worlds, and the
+        diagonal pivots keep the order the one chosen (row interchanges
+        would follow the values). Nothing sound rests on the factors (the
+        certificates check the answer, not them).
         """
         A = sp.identity(len(rows), format="csc") - self.M[rows].tocsc()
-        return splu(A, permc_spec="COLAMD", diag_pivot_thresh=0.0)
+        if self._order is not None:
+            p = self._order
+            lu = splu(A[p][:, p].tocsc(), permc_spec="NATURAL", diag_pivot_thresh=0.0)
+            if lu.L.nnz + lu.U.nnz <= REORDER_FILL * self._fill:
+                return Factors(lu, p)
+        lu = splu(A, permc_spec="COLAMD", diag_pivot_thresh=0.0)
+        self._order = np.argsort(lu.perm_c)
+        self._fill = lu.L.nnz + lu.U.nnz
+        return Factors(lu, None)
 
     def residuals(
         self, rows: IndexArray, vh: FloatArray, vl: FloatArray, *, constants: bool = True
@@ -235,7 +268,7 @@ class Quotient:
 
 
 def _refine(
-    quo: Quotient, lu: Any, rows: IndexArray
+    quo: Quotient, lu: Factors, rows: IndexArray
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """The value of the policy ``rows`` as ``vh + vl``, refined with error-free residuals.
 
@@ -320,7 +353,7 @@ def certified_policy_iteration(
 
 def _certify(
     quo: Quotient,
-    lu: Any,
+    lu: Factors,
     rows: IndexArray,
     vh: FloatArray,
     vl: FloatArray,
