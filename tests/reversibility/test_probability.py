@@ -357,6 +357,55 @@ class TestSlowWorldsStaySound:
         assert abs(rv.return_probability(G, {"goal"})["x"] - 0.5) <= 1e-9
 
 
+def slippery_grid(side, *, seed=0, hole_rate=0.15, goals=4):
+    """A FrozenLake-like grid: each move goes its way or to either side, 1/3 each."""
+    rng = np.random.default_rng(seed)
+    cells = rng.permutation(side * side)
+    goal = {int(c) for c in cells[:goals]}
+    hole = {int(c) for c in cells[goals : goals + int(hole_rate * side * side)]}
+    moves = [(-1, 0), (0, 1), (1, 0), (0, -1)]
+    weights = defaultdict(float)
+    for c in range(side * side):
+        if c in goal or c in hole:
+            weights[c, 0, c] = 1.0
+            continue
+        r, k = divmod(c, side)
+        for a in range(4):
+            for d in (a, (a + 1) % 4, (a + 3) % 4):
+                rr = min(max(r + moves[d][0], 0), side - 1)
+                kk = min(max(k + moves[d][1], 0), side - 1)
+                weights[c, a, rr * side + kk] += 1 / 3
+    G = mdp_from([(x, a, y, p) for (x, a, y), p in weights.items()])
+    return G, goal
+
+
+class TestLargeWorlds:
+    """Certified policy iteration on a grid of many rounds: the factorisations reuse an order."""
+
+    def test_reusing_the_order_answers_as_reordering_every_round(self, monkeypatch):
+        from reversibility.probability import _certificates
+
+        G, goal = slippery_grid(30)
+        made = []
+        factor = _certificates.Quotient.factor
+
+        def spy(self, rows):
+            made.append(factor(self, rows))
+            return made[-1]
+
+        monkeypatch.setattr(_certificates.Quotient, "factor", spy)
+        reused = rv.return_probability(G, goal)
+        assert reused.method == "policy-iteration" and reused.bound <= 1e-9
+        assert len(made) > 2 and any(f.order is not None for f in made)
+        monkeypatch.setattr(_certificates, "REORDER_FILL", 0.0)  # a fresh order every round
+        made.clear()
+        fresh = rv.return_probability(G, goal)
+        assert all(f.order is None for f in made)
+        assert fresh.bound <= 1e-9
+        worst = max(abs(reused[x] - fresh[x]) for x in G)
+        assert worst <= reused.bound + fresh.bound
+
+
 class TestHardWorlds:
     """Item 17 and criterion 4: sticky, slow-loop and tie worlds answer at the default precision.
 
