@@ -69,6 +69,10 @@ def hard_world(
         such a power of two (an :class:`~reversibility.errors.OptionTypeError`
         for a value of the wrong type).
 
+    Notes
+    -----
+    ``O(n_states)`` to build.
+
     Examples
     --------
     >>> import reversibility as rv
@@ -76,10 +80,6 @@ def hard_world(
     >>> r = rv.return_probability(G, {"goal"})
     >>> r["x0"], r.bound <= 1e-9
     (0.25, True)
-
-    Notes
-    -----
-    ``O(n_states)`` to build.
     """
     check_option("family", family, FAMILIES)
     if isinstance(n_states, bool) or not isinstance(n_states, int | np.integer):
