@@ -180,14 +180,17 @@ def run_stage(stage: str, aut: Path, folder: Path) -> dict[str, Any]:
                 "(reads and verifies the arrays)"
             )
         elif stage == "classify":
-            verdict = rv.classify(setup)
+            # classify answers a Verdicts mapping; its bool array is read, never its keys
+            # (numpy would turn the mapping into an array of every (state, action) tuple).
+            verdict = rv.classify(setup).array
             result["note"] = f"{int(np.count_nonzero(verdict)):,} of {len(verdict):,} reversible"
         elif stage == "strategies":
-            verdict = rv.classify(setup, reverses="strategies", hold="strong-cyclic")
+            verdict = rv.classify(setup, reverses="strategies", hold="strong-cyclic").array
             result["note"] = f"{int(np.count_nonzero(verdict)):,} of {len(verdict):,} reversible"
         elif stage == "check":
             report = rv.check(setup)
-            result["note"] = f"{len(report.irreversible):,} irreversible"
+            # Counted on the report's array: the list of pairs would build a tuple per pair.
+            result["note"] = f"{int(np.count_nonzero(report.codes == 0)):,} irreversible"
     except lts.LtsTypeError as err:
         result["unavailable"] = str(err)
     result["wall"] = time.perf_counter() - w0
