@@ -163,13 +163,25 @@ def to_dot(
     from networkx.drawing.nx_pydot import to_pydot
 
     P = picture_graph(G, report=report, witness=witness)
-    # pydot quotes and escapes each value once (quoting here too would escape twice).
+    # Each label quoted once, here, as Graphviz reads a quoted string (``\\`` and
+    # ``\"``); pydot leaves a quoted value as it is. Left to pydot, a backslash would
+    # stay single (Graphviz reads ``\n`` in a label as a line break) and a repr like
+    # ``"it's"`` would pass for a quoted value and lose its quotes.
+    for _, d in P.nodes(data=True):
+        d["label"] = _quote(d["label"])
     for u, v, k in list(P.edges(keys=True)):
-        P.edges[u, v, k].pop("key", None)
+        d = P.edges[u, v, k]
+        d.pop("key", None)
+        d["label"] = _quote(d["label"])
     P.graph["graph"] = {"rankdir": "LR"}
     dot = to_pydot(P)
     text: str = dot.to_string()
     return text
+
+
+def _quote(label: str) -> str:
+    """``label`` as a DOT quoted string that Graphviz reads back as ``label``."""
+    return '"' + label.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
 def write_dot(

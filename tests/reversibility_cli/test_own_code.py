@@ -337,6 +337,38 @@ class TestIssue27Output:
         assert label[1:-1].replace('\\"', '"') == repr(action)
 
 
+    @pytest.mark.parametrize(
+        "action",
+        ['a:b "q" {x}', "c\\d", "line\nbreak", "it's", "\\\"", "tab\there", "ünï {;} -> x"],
+    )
+    def test_graphviz_reads_each_dot_label_as_drawn(self, action: str) -> None:
+        # Graphviz reads a quoted string's \\ as \ and \" as ", and a backslash before
+        # anything else as an escape of its own (\n, \l: line breaks); so every label
+        # must come out of DOT as the text picture_graph drew, nothing more, nothing less.
+        G = lts.from_transitions([(action, action, 1)])
+        text = drawing.to_dot(G)
+        drawn = sorted(
+            [d["label"] for _, d in drawing.picture_graph(G).nodes(data=True)]
+            + [d["label"] for _, _, d in drawing.picture_graph(G).edges(data=True)]
+        )
+        read = []
+        for quoted in re.findall(r'label=("(?:[^"\\]|\\.)*"|[^,\];\s]+)', text):
+            if not quoted.startswith('"'):
+                read.append(quoted)
+                continue
+            body, out, i = quoted[1:-1], [], 0
+            while i < len(body):
+                if body[i] == "\\":
+                    assert body[i + 1] in '\\"', f"Graphviz would read \\{body[i + 1]} in {quoted}"
+                    out.append(body[i + 1])
+                    i += 2
+                else:
+                    out.append(body[i])
+                    i += 1
+            read.append("".join(out))
+        assert sorted(read) == drawn
+
+
 class TestPictures:
     def test_a_289_state_vlts_file(self, tmp_path: Path, monkeypatch: Any) -> None:
         drawn: list[int] = []
