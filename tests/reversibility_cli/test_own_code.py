@@ -336,10 +336,9 @@ class TestIssue27Output:
         assert label[0] == label[-1] == '"'
         assert label[1:-1].replace('\\"', '"') == repr(action)
 
-
     @pytest.mark.parametrize(
         "action",
-        ['a:b "q" {x}', "c\\d", "line\nbreak", "it's", "\\\"", "tab\there", "ünï {;} -> x"],
+        ['a:b "q" {x}', "c\\d", "line\nbreak", "it's", '\\"', "tab\there", "ünï {;} -> x"],
     )
     def test_graphviz_reads_each_dot_label_as_drawn(self, action: str) -> None:
         # Graphviz reads a quoted string's \\ as \ and \" as ", and a backslash before
