@@ -21,6 +21,7 @@ the parent), so an interrupt leaves none behind.
 from __future__ import annotations
 
 import contextlib
+import itertools
 import logging
 import os
 import pickle
@@ -35,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from lts._partition import Partition, stable_hash
+from lts._partition import Partition, pick, stable_hash
 from lts._search import ProgressBar, Recording, error_for, initial, where
 from lts.errors import ExplorationError, ExplorationInterrupted, LtsError
 from lts.labels import Path
@@ -327,16 +328,22 @@ class DaskWorkers(Transport):
         self.client: Any = None
         try:
             if isinstance(scheduler, str) and scheduler == LOCAL_CLUSTER:
-                cluster = self.stack.enter_context(
-                    distributed.LocalCluster(
-                        n_workers=parts or os.cpu_count() or 1,
-                        threads_per_worker=1,
-                        processes=True,
-                        host="127.0.0.1",
-                        dashboard_address=":0",  # a free port (None still opens :8787)
-                        silence_logs=logging.ERROR,
+                import dask
+
+                # Worker processes forked from a fork server (a fresh, single-threaded
+                # process) start in a second less than spawned ones; never from this one.
+                method = "forkserver" if sys.platform != "win32" else "spawn"
+                with dask.config.set({"distributed.worker.multiprocessing-method": method}):
+                    cluster = self.stack.enter_context(
+                        distributed.LocalCluster(
+                            n_workers=parts or os.cpu_count() or 1,
+                            threads_per_worker=1,
+                            processes=True,
+                            host="127.0.0.1",
+                            dashboard_address=":0",  # a free port (None still opens :8787)
+                            silence_logs=logging.ERROR,
+                        )
                     )
-                )
                 self.client = self.stack.enter_context(distributed.Client(cluster))
             elif isinstance(scheduler, str):
                 try:
@@ -397,26 +404,31 @@ class DaskWorkers(Transport):
         )
 
     def expand(self, numbering: list[Any]) -> list[dict[str, Any]]:
+        # The whole level in one round trip: the expansions, the outboxes moved
+        # worker to worker and the owners' absorption are submitted together,
+        # then the summaries and what the owners found are gathered together.
         done = [
             self._submit(p, dask_call, self.run, p, "expand", nb) for p, nb in enumerate(numbering)
         ]
         metas = [self._submit(p, _item, f, 0) for p, f in enumerate(done)]
         boxes = [self._submit(p, _item, f, 1) for p, f in enumerate(done)]
-        self._blobs = [
+        blobs = [
             [self._submit(v, _item, boxes[v], w) for w in range(self.parts)]
             for v in range(self.parts)
         ]
-        return self._gather(metas)
-
-    def absorb(self) -> list[Any]:
-        blobs, self._blobs = self._blobs, []
-        futures = [
+        found = [
             self._submit(
                 w, dask_call, self.run, w, "absorb", [blobs[v][w] for v in range(self.parts)]
             )
             for w in range(self.parts)
         ]
-        return self._gather(futures)
+        both = self._gather(metas + found)
+        self._found = both[self.parts :]
+        return both[: self.parts]
+
+    def absorb(self) -> list[Any]:
+        found, self._found = self._found, []
+        return found
 
     def close(self) -> None:
         if self.client is not None:
@@ -589,11 +601,20 @@ def _worker_error(
 
 def _recording(pieces: list[dict[str, Any]], n: int, expanded: int, n0: int) -> Recording:
     """The recording of the whole search, from each partition's states and transitions."""
-    labels: list[Hashable] = [None] * n
-    for piece in pieces:
-        for g, label in zip(piece["gid"].tolist(), piece["labels"], strict=True):
-            labels[g] = label
-    if len(set(labels)) != n:
+    every: list[Hashable] = list(itertools.chain.from_iterable(p["labels"] for p in pieces))
+    if len(every) != n:
+        raise ExplorationError(
+            f"the partitions hold {len(every)} states, not the {n} numbered",
+            state=None,
+            trace=Path(),
+        )
+    labels: list[Hashable] = (
+        pick(every, np.argsort(np.concatenate([piece["gid"] for piece in pieces])).tolist())
+        if n
+        else []
+    )
+    # Equal states hashed alike have one owner; only hashes of pickles can differ.
+    if any(piece["pickled"] for piece in pieces) and len(set(labels)) != n:
         seen: dict[Hashable, int] = {}
         for g, label in enumerate(labels):
             if label in seen:

@@ -21,7 +21,8 @@ import hashlib
 import numbers
 import pickle
 import traceback
-from collections.abc import Callable, Hashable
+from collections.abc import Callable, Hashable, Sequence
+from operator import itemgetter
 from typing import Any
 
 import numpy as np
@@ -32,8 +33,10 @@ __all__ = [
     "PARTIAL",
     "Partition",
     "fallback_hash",
+    "hashed_by_pickle",
     "intern_labels",
     "owners",
+    "pick",
     "portable",
     "python_intern_labels",
     "python_owners",
@@ -66,14 +69,30 @@ def _bytes_hash(data: bytes, tag: int) -> int:
     return _mix((int.from_bytes(data + b"\x01", "little") % _MOD61) ^ tag ^ len(data))
 
 
+#: Whether this process has hashed a value by its pickle (see :func:`_leaf_hash`).
+_pickled = False
+
+
+def hashed_by_pickle() -> bool:
+    """Whether this process has hashed some value by its pickle since it started.
+
+    Only such hashes can differ for equal values (two equal objects may
+    pickle differently); the values hashed by value cannot.
+    """
+    return _pickled
+
+
 def _leaf_hash(x: Any) -> int:
     """Values of other types: numbers by value (numeric hashes are not salted), the rest by pickle.
 
-    Equal values of such types should pickle alike; a parallel search
-    checks at the end that no two of its states are equal.
+    Equal values of such types should pickle alike; a parallel search in
+    which some state was hashed so checks at the end that no two of its
+    states are equal.
     """
+    global _pickled
     if isinstance(x, numbers.Number):
         return _mix((hash(x) & _MASK) ^ _TAG_NUMBER)
+    _pickled = True
     digest = hashlib.blake2b(pickle.dumps(x, protocol=4), digest_size=8).digest()
     return int.from_bytes(digest, "little")
 
@@ -184,6 +203,15 @@ def _with_traceback(err: BaseException) -> BaseException:
 PARTIAL = -1
 
 
+def pick(items: Sequence[Any], at: list[int]) -> list[Any]:
+    """``[items[i] for i in at]``, in C (``operator.itemgetter``)."""
+    if not at:
+        return []
+    if len(at) == 1:
+        return [items[at[0]]]
+    return list(itemgetter(*at)(items))
+
+
 class Partition:
     """The states one worker owns, and the transitions into them.
 
@@ -275,10 +303,10 @@ class Partition:
         if numbering is not None:
             self._number(numbering)
         level, self.level = self.level, []
-        labels = [self.labels[lid] for lid in level]
-        reps = None if self.reps is None else [self.reps[lid] for lid in level]
-        index = {k: i for i, k in enumerate(labels)}
-        gids = np.array([self.gid[lid] for lid in level], dtype=np.int64)
+        labels = pick(self.labels, level)
+        reps = None if self.reps is None else pick(self.reps, level)
+        index = dict(zip(labels, range(len(labels)), strict=True))
+        gids = np.array(pick(self.gid, level), dtype=np.int64)
         core = self.core
         tape = core.Tape()
         tape.hash_states(labels)
@@ -352,7 +380,8 @@ class Partition:
         for w in range(self.parts):
             sel = np.flatnonzero(owner_of == w)
             slots, slot_of = np.unique(dst[sel], return_inverse=True)
-            keys = [labels[i] for i in slots.tolist()]
+            at = slots.tolist()
+            keys = pick(labels, at)
             message = (
                 src[sel],
                 pos[sel],
@@ -360,7 +389,7 @@ class Partition:
                 slot_of.astype(np.int32).reshape(-1),
                 None if prob is None else prob[sel],
                 keys,
-                None if reps is None else [reps[i] for i in slots.tolist()],
+                None if reps is None else pick(reps, at),
                 actions,
             )
             if w == self.part:
@@ -474,13 +503,14 @@ class Partition:
             )
         return {
             "gid": g[keep],
-            "labels": [self.labels[i] for i in keep.tolist()],
+            "labels": pick(self.labels, keep.tolist()),
             "src": src.astype(np.int64),
             "pos": pos.astype(np.int64),
             "act": act.astype(np.int32),
             "dst": g[dst.astype(np.int64)] if len(dst) else dst.astype(np.int64),
             "prob": prob,
             "actions": list(self.actions),
+            "pickled": hashed_by_pickle(),
         }
 
     def label_of(self, g: int | None) -> tuple[Hashable, Any] | None:

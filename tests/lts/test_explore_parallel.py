@@ -101,6 +101,54 @@ class TestPartitionsInThisProcess:
         )
 
 
+
+class Tagged:
+    """Equal by ``v`` alone, but pickled with its ``tag``: equal states whose pickles differ."""
+
+    def __init__(self, v: int, tag: int) -> None:
+        self.v, self.tag = v, tag
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Tagged) and other.v == self.v
+
+    def __hash__(self) -> int:
+        return hash(self.v)
+
+    def __repr__(self) -> str:
+        return f"Tagged({self.v})"
+
+
+def _tagged(x: Tagged) -> list[tuple[Any, ...]]:
+    return [("a", Tagged((x.v + 1) % 5, x.tag + 1)), ("b", Tagged((x.v + 2) % 5, x.tag + 7))]
+
+
+class TestStatesHashedByTheirPickles:
+    def test_equal_states_that_pickle_differently_are_an_error(self) -> None:
+        assert len(lts.explore(Tagged(0, 0), _tagged)) == 5  # serially: five states
+        with pytest.raises(lts.ExplorationError, match="are equal but their hashes differ"):
+            in_process(Tagged(0, 0), _tagged, 3)
+
+    def test_only_hashes_of_pickles_are_noted(self) -> None:
+        # In a fresh process: values hashed by value leave the note unset (the final
+        # comparison of every state is skipped), a value hashed by its pickle sets it.
+        code = textwrap.dedent(
+            """
+            import fractions
+            from lts import _partition
+            for x in (1, 2.5, True, None, "s", b"b", (1, ("a", 2.0)), frozenset({3}), 1 + 2j):
+                _partition.stable_hash(x)
+            print(_partition.hashed_by_pickle())
+            _partition.stable_hash((1, fractions.Fraction(1, 3)))  # a Number: by value
+            print(_partition.hashed_by_pickle())
+            _partition.stable_hash((1, [2]))
+            print(_partition.hashed_by_pickle())
+            """
+        )
+        out = subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, check=True
+        ).stdout.split()
+        assert out == ["False", "False", "True"]
+
 def _failing(x: int) -> list[tuple[Any, ...]]:
     if x == 6:
         raise KeyError("no rule for six")
