@@ -27,7 +27,8 @@ Systems:
   the frontier is most of the world).
 * ``puzzle50`` — the 3×3 and 2×5 sliding puzzles (181 440 and 1 814 400
   states) whose successor function (written on tuples, as a user would)
-  also does about 50 µs of computation (a calibrated loop), serial against
+  also computes (a loop calibrated on its own calls to cost at least 52 µs a call, so
+  at least 50 µs a state, as printed), serial against
   two workers; ``--quick`` takes the 2×4 puzzle (20 160 states).
 
 Every measurement runs in a fresh subprocess (``--child``), so peaks of
@@ -170,6 +171,10 @@ def puzzle_successors(cols: int) -> Callable[[tuple[int, ...]], list[tuple[str, 
     return successors
 
 
+#: What the puzzle50 successor function is calibrated to cost a call (≥ 50 µs, issue 23).
+SUCCESSOR_COST = 52e-6
+
+
 def busy(iterations: int) -> int:
     """Computation standing for an expensive step of a simulator."""
     x = 0
@@ -194,6 +199,51 @@ def calibrate(seconds: float = 50e-6) -> int:
     n = 2000
     best = min(_time(lambda: busy(n)) for _ in range(200))
     return max(1, int(n * seconds / best))
+
+
+def sample_states(cols: int, size: int, count: int = 2000) -> list[tuple[int, ...]]:
+    """The first ``count`` states of the puzzle's breadth-first search."""
+    seen = hand_bfs_bounded((*range(1, size), 0), puzzle_successors(cols), count)
+    return list(seen)
+
+
+def hand_bfs_bounded(initial: Any, successors: Callable[[Any], Any], count: int) -> list[Any]:
+    seen = {initial: None}
+    queue = deque([initial])
+    while queue and len(seen) < count:
+        for _, y in successors(queue.popleft()):
+            seen.setdefault(y, None)
+            queue.append(y)
+    return list(seen)[:count]
+
+
+def call_cost(successors: Callable[[Any], Any], states: list[Any]) -> float:
+    """Mean seconds per call of ``successors`` over ``states`` (the median of five passes)."""
+    passes = []
+    for _ in range(5):
+        t = time.perf_counter()
+        for x in states:
+            successors(x)
+        passes.append(time.perf_counter() - t)
+    return sorted(passes)[2] / len(states)
+
+
+def calibrate_successor(cols: int, size: int, seconds: float) -> tuple[int, float]:
+    """Iterations of busy work that make the puzzle's successor function cost ``seconds`` a call.
+
+    Measured on the calls themselves (puzzle logic included, as the search
+    makes them) and raised until a measurement is at least ``seconds``, so
+    the function costs at least that per state. Returns the iterations and
+    the last measured cost.
+    """
+    states = sample_states(cols, size)
+    n = calibrate(seconds)
+    for _ in range(20):
+        cost = call_cost(Slow(puzzle_successors(cols), n), states)
+        if cost >= seconds:
+            return n, cost
+        n = max(n + 1, int(n * seconds / cost) + 1)
+    raise SystemExit(f"could not calibrate a {seconds * 1e6:.0f} µs successor function")
 
 
 def _time(f: Callable[[], Any]) -> float:
@@ -316,7 +366,10 @@ def report(title: str, rows: list[dict[str, Any]], base: str) -> None:
         peak = r["peak"] / r["states"]
         extra = (
             f"  (workers: peak {r['children_peak'] / 2**20:.0f} MB, {r['children_cpu']:.2f} CPU s)"
-            if r["mode"] in ("workers", "cluster")
+            if r["mode"] == "workers"
+            # Dask's worker processes are a fork server's children, not this process's.
+            else f"  ({r['wall'] / r['states'] * 1e6:.1f} µs per state)"
+            if r["mode"] == "compiled" and r["system"] == "puzzle50"
             else ""
         )
         print(
@@ -360,17 +413,20 @@ def main() -> None:
         rows = [run_child("arrays", "puzzle15", 16, {"max_states": bound})]
         report("15-puzzle in 64 bits, explore_arrays", rows, "")
     if args.only in (None, "puzzle50"):
-        iterations = calibrate()
-        cost = min(_time(lambda: busy(iterations)) for _ in range(50))
-        print(f"\npuzzle50: {iterations} iterations of busy work, {cost * 1e6:.0f} µs here")
         for rows_, cols in ((2, 4),) if quick else ((3, 3), (2, 5)):
+            iterations, cost = calibrate_successor(cols, rows_ * cols, SUCCESSOR_COST)
+            print(
+                f"\npuzzle50 {rows_}x{cols}: {iterations} iterations of busy work; the "
+                f"successor function costs {cost * 1e6:.1f} µs a call here (mean over "
+                "2000 states, median of five passes)"
+            )
             extra = {"iterations": iterations, "cols": cols}
             rows = [
                 run_child(m, "puzzle50", rows_ * cols, extra)
                 for m in ("compiled", "workers", "cluster")
             ]
             report(
-                f"{rows_}x{cols} sliding puzzle with a 50 µs successor function, serial "
+                f"{rows_}x{cols} sliding puzzle with a ≥ 50 µs successor function, serial "
                 "against 2 workers",
                 rows,
                 "compiled",
