@@ -101,7 +101,6 @@ class TestPartitionsInThisProcess:
         )
 
 
-
 class Tagged:
     """Equal by ``v`` alone, but pickled with its ``tag``: equal states whose pickles differ."""
 
@@ -148,6 +147,7 @@ class TestStatesHashedByTheirPickles:
             [sys.executable, "-c", code], capture_output=True, text=True, check=True
         ).stdout.split()
         assert out == ["False", "False", "True"]
+
 
 def _failing(x: int) -> list[tuple[Any, ...]]:
     if x == 6:
