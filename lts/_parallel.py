@@ -9,8 +9,8 @@ serial search would have found them in, and numbers them so. Bounds are
 applied the same way: the first source whose new states would pass
 ``max_states`` is cut, with everything after it. The partitions live in
 local processes (:class:`Processes`, started with ``spawn``), on Dask
-workers (:class:`DaskWorkers`, pinned one per partition, their outcomes
-moved worker to worker), or in this process (:class:`InProcess`, for the
+workers (:class:`DaskWorkers`, one Dask actor per partition, each pinned
+to a worker), or in this process (:class:`InProcess`, for the
 tests).
 
 Worker processes ignore interrupts and end when their parent does (on
@@ -29,13 +29,13 @@ import signal
 import sys
 import threading
 import time
-import uuid
 from array import array
 from collections.abc import Callable, Hashable
 from typing import Any
 
 import numpy as np
 
+from lts._dask import quiet_dask_logs, quiet_workers, workers_ignore_sigint
 from lts._partition import Partition, pick, stable_hash
 from lts._search import ProgressBar, Recording, error_for, initial, where
 from lts.errors import ExplorationError, ExplorationInterrupted, LtsError
@@ -46,6 +46,7 @@ __all__ = [
     "DaskWorkers",
     "InProcess",
     "Processes",
+    "RemotePartition",
     "Transport",
     "explore_partitioned",
     "transport_for",
@@ -277,32 +278,21 @@ class Processes(Transport):
         self.processes, self.conns = [], []
 
 
-# Each Dask worker process keeps its partitions here, by run and number.
-_REGISTRY: dict[tuple[str, int], Partition] = {}
+class RemotePartition(Partition):
+    """A :class:`Partition` built from its pickled ``(successors, key, max_states)``."""
 
-
-def dask_start(run: str, part: int, parts: int, payload: tuple[Any, ...]) -> None:
-    """On a Dask worker: make partition ``part`` of the run ``run``."""
-    _REGISTRY[run, part] = Partition(part, parts, *payload)
-
-
-def dask_call(run: str, part: int, method: str, *args: Any) -> Any:
-    """On a Dask worker: call a method of one of its partitions."""
-    return getattr(_REGISTRY[run, part], method)(*args)
-
-
-def dask_drop(run: str) -> None:
-    """On a Dask worker: forget the partitions of the run ``run``."""
-    for k in [k for k in _REGISTRY if k[0] == run]:
-        del _REGISTRY[k]
-
-
-def _item(value: Any, i: int) -> Any:
-    return value[i]
+    def __init__(self, part: int, parts: int, payload: bytes) -> None:
+        super().__init__(part, parts, *pickle.loads(payload))
 
 
 class DaskWorkers(Transport):
-    """The partitions on Dask workers, each pinned to one; outboxes go worker to worker.
+    """The partitions on Dask workers, one Dask actor each, pinned to one worker.
+
+    A level is one call of each actor's ``expand`` and one of its
+    ``absorb``: an actor's method call goes straight to its worker (a few
+    milliseconds), where a chain of tasks would pass through the scheduler
+    at every step. The outboxes pass through this process, as with local
+    processes.
 
     Parameters
     ----------
@@ -324,26 +314,23 @@ class DaskWorkers(Transport):
                 f"install the cluster extra: {INSTALL_HINT}"
             ) from err
         self.stack = contextlib.ExitStack()
-        self.run = uuid.uuid4().hex
         self.client: Any = None
+        self.actors: list[Any] = []
+        self.futures: list[Any] = []  # held while the actors are used, released at the end
+        self.local = False  # whether the cluster is this call's own
         try:
             if isinstance(scheduler, str) and scheduler == LOCAL_CLUSTER:
-                import dask
-
-                # Worker processes forked from a fork server (a fresh, single-threaded
-                # process) start in a second less than spawned ones; never from this one.
-                method = "forkserver" if sys.platform != "win32" else "spawn"
-                with dask.config.set({"distributed.worker.multiprocessing-method": method}):
-                    cluster = self.stack.enter_context(
-                        distributed.LocalCluster(
-                            n_workers=parts or os.cpu_count() or 1,
-                            threads_per_worker=1,
-                            processes=True,
-                            host="127.0.0.1",
-                            dashboard_address=":0",  # a free port (None still opens :8787)
-                            silence_logs=logging.ERROR,
-                        )
+                with workers_ignore_sigint():  # a Ctrl-C is this process's to handle
+                    local = distributed.LocalCluster(
+                        n_workers=parts or os.cpu_count() or 1,
+                        threads_per_worker=1,
+                        processes=True,
+                        host="127.0.0.1",
+                        dashboard_address=":0",  # a free port (None still opens :8787)
+                        silence_logs=logging.ERROR,
                     )
+                self.local = True
+                cluster = self.stack.enter_context(local)
                 self.client = self.stack.enter_context(distributed.Client(cluster))
             elif isinstance(scheduler, str):
                 try:
@@ -361,11 +348,11 @@ class DaskWorkers(Transport):
             if not workers:
                 raise LtsError(f"the Dask cluster at {scheduler!r} has no workers")
             self.parts = parts or len(workers)
-            self.where = [workers[p % len(workers)] for p in range(self.parts)]
             try:
-                from distributed.protocol.pickle import dumps
-
-                dumps(payload)
+                # Pickled here, by cloudpickle: it sends a system loaded from a file
+                # (registered to be pickled by value), which Dask's pickle would send
+                # by a module name the workers cannot import.
+                blob = dumps(payload)
             except Exception as err:
                 raise ExplorationError(
                     f"successors or key cannot be sent to the Dask workers "
@@ -373,25 +360,29 @@ class DaskWorkers(Transport):
                     state=None,
                     trace=Path(),
                 ) from err
-            self._gather(
-                [
-                    self._submit(p, dask_start, self.run, p, self.parts, payload)
-                    for p in range(self.parts)
-                ]
-            )
+            self.futures = futures = [
+                self.client.submit(
+                    RemotePartition,
+                    p,
+                    self.parts,
+                    blob,
+                    actor=True,
+                    workers=[workers[p % len(workers)]],
+                    allow_other_workers=False,
+                    pure=False,
+                )
+                for p in range(self.parts)
+            ]
+            self.actors = self._results(futures)
         except BaseException:
             self.close()
             raise
 
-    def _submit(self, p: int, f: Callable[..., Any], *args: Any) -> Any:
-        return self.client.submit(
-            f, *args, workers=[self.where[p]], allow_other_workers=False, pure=False
-        )
-
-    def _gather(self, futures: list[Any]) -> list[Any]:
+    def _results(self, futures: list[Any]) -> list[Any]:
+        """The futures' results in order; a failure is an :class:`ExplorationError`."""
         try:
-            return list(self.client.gather(futures))
-        except ExplorationError:
+            return [f.result() for f in futures]
+        except (ExplorationError, LtsError):
             raise
         except Exception as err:
             raise ExplorationError(
@@ -399,41 +390,25 @@ class DaskWorkers(Transport):
             ) from err
 
     def call(self, method: str, args: list[tuple[Any, ...]]) -> list[Any]:
-        return self._gather(
-            [self._submit(p, dask_call, self.run, p, method, *a) for p, a in enumerate(args)]
+        return self._results(
+            [getattr(actor, method)(*a) for actor, a in zip(self.actors, args, strict=True)]
         )
 
-    def expand(self, numbering: list[Any]) -> list[dict[str, Any]]:
-        # The whole level in one round trip: the expansions, the outboxes moved
-        # worker to worker and the owners' absorption are submitted together,
-        # then the summaries and what the owners found are gathered together.
-        done = [
-            self._submit(p, dask_call, self.run, p, "expand", nb) for p, nb in enumerate(numbering)
-        ]
-        metas = [self._submit(p, _item, f, 0) for p, f in enumerate(done)]
-        boxes = [self._submit(p, _item, f, 1) for p, f in enumerate(done)]
-        blobs = [
-            [self._submit(v, _item, boxes[v], w) for w in range(self.parts)]
-            for v in range(self.parts)
-        ]
-        found = [
-            self._submit(
-                w, dask_call, self.run, w, "absorb", [blobs[v][w] for v in range(self.parts)]
-            )
-            for w in range(self.parts)
-        ]
-        both = self._gather(metas + found)
-        self._found = both[self.parts :]
-        return both[: self.parts]
-
-    def absorb(self) -> list[Any]:
-        found, self._found = self._found, []
-        return found
+    def __exit__(self, *exc: object) -> None:
+        if isinstance(exc[1], KeyboardInterrupt):  # one line from the caller, no Dask warnings
+            with quiet_dask_logs():
+                if self.local and self.client is not None:
+                    quiet_workers(self.client)
+                self.close()
+        else:
+            self.close()
 
     def close(self) -> None:
-        if self.client is not None:
+        self.actors = []
+        for future in self.futures:
             with contextlib.suppress(Exception):
-                self.client.run(dask_drop, self.run)
+                future.release()
+        self.futures = []
         self.client = None
         with contextlib.suppress(Exception):
             self.stack.close()

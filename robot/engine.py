@@ -29,16 +29,16 @@ from __future__ import annotations
 
 import concurrent.futures
 import contextlib
-import logging
 import os
 import pickle
 import signal
 import sys
 import threading
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, TypeVar
 
+from lts._dask import quiet_dask_logs, quiet_workers, workers_ignore_sigint
 from lts._validate import require_count
 from lts.errors import LtsTypeError
 from robot.errors import EngineError, RobotError
@@ -268,7 +268,7 @@ def _run_dask(
     with contextlib.ExitStack() as quiet, contextlib.ExitStack() as stack:
         if isinstance(scheduler, str):
             if scheduler == LOCAL_CLUSTER:
-                with _workers_ignore_sigint():
+                with workers_ignore_sigint():
                     local = distributed.LocalCluster(
                         n_workers=workers or os.cpu_count() or 1,
                         threads_per_worker=1,
@@ -303,82 +303,12 @@ def _run_dask(
                 future.release()
         except BaseException as err:
             if not isinstance(err, Exception):  # Ctrl-C: one line from us, no Dask warnings
-                quiet.enter_context(_quiet_dask_logs())
+                quiet.enter_context(quiet_dask_logs())
                 if scheduler == LOCAL_CLUSTER:
-                    _quiet_workers(client)
+                    quiet_workers(client)
             with contextlib.suppress(Exception):
                 client.cancel(futures)
             raise
-
-
-@contextlib.contextmanager
-def _workers_ignore_sigint() -> Iterator[None]:
-    """Processes started in the block ignore ``SIGINT``, as the local workers do.
-
-    A Ctrl-C on a terminal goes to every process of the foreground group:
-    without this, each Dask worker would print its own ``KeyboardInterrupt``
-    traceback while the parent stops the call. An ignored signal stays
-    ignored across ``exec`` and Python then installs no handler for it, so
-    the workers leave the interrupt to the parent, which closes the cluster.
-    A Ctrl-C in the block itself (the cluster starting, about a second) is
-    not seen; outside the main thread nothing is changed.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
-
-
-#: How long an interrupted call waits for its local cluster's workers to quiet their logs.
-QUIET_WORKERS_S = 5.0
-
-
-@contextlib.contextmanager
-def _quiet_dask_logs() -> Iterator[None]:
-    """Dask's loggers in this process at ``CRITICAL`` (then as they were).
-
-    An interrupted call cancels its runs and closes its cluster: Dask warns
-    about each (a cancelled task, a worker killed after a grace time, a
-    heartbeat to the closed scheduler), which says nothing to someone who
-    pressed Ctrl-C.
-    """
-    loggers = [logging.getLogger("distributed"), logging.getLogger("dask")]
-    loggers += [
-        logging.getLogger(name)
-        for name in list(logging.root.manager.loggerDict)
-        if name.startswith(("distributed.", "dask."))
-    ]
-    levels = [(logger, logger.level) for logger in loggers]
-    for logger, _ in levels:
-        logger.setLevel(logging.CRITICAL)
-    try:
-        yield
-    finally:
-        for logger, level in levels:
-            logger.setLevel(level)
-
-
-def _quiet_worker_logs() -> None:
-    """In a worker of a local cluster being shut down: Dask's loggers at ``CRITICAL``."""
-    for name in ["distributed", "dask", *list(logging.root.manager.loggerDict)]:
-        if name in ("distributed", "dask") or name.startswith(("distributed.", "dask.")):
-            logging.getLogger(name).setLevel(logging.CRITICAL)
-
-
-def _quiet_workers(client: Any) -> None:
-    """Quiet the workers of the call's own cluster (never a cluster the caller gave)."""
-
-    def run() -> None:
-        with contextlib.suppress(Exception):
-            client.run(_quiet_worker_logs, on_error="ignore")
-
-    thread = threading.Thread(target=run, name="quiet-dask-workers", daemon=True)
-    thread.start()
-    thread.join(QUIET_WORKERS_S)  # a wedged worker does not hold the interrupt up for long
 
 
 # --------------------------------------------------------------------------- progress

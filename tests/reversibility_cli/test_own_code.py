@@ -4,6 +4,7 @@ systems, saved worlds, answers that explain, pictures (issue 25; issue 27 items 
 from __future__ import annotations
 
 import json
+import os
 import re
 import shlex
 import shutil
@@ -163,6 +164,24 @@ class TestSystemFromAFile:
         main(["check", "--system", f"{bank}:account", "--json"])
         serial = _json(capsys)
         main(["check", "--system", f"{bank}:account", "--json", "--workers", "2"])
+        assert _json(capsys) == serial
+
+    def test_a_dask_cluster_gives_the_same_report(
+        self, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    ) -> None:
+        # Module-level functions of the file pickle by reference, by the file's module
+        # name, which the workers cannot import: they go by value (before, the workers
+        # failed to read the task and the call hung).
+        pytest.importorskip("distributed")
+        path = tmp_path / "ring.py"
+        path.write_text(
+            "def step(x):\n    return [('inc', (x + 1) % 6), ('reset', 0)]\n\n\n"
+            "class Ring:\n    initial = 0\n    successors = staticmethod(step)\n"
+        )
+        main(["check", "--system", f"{path}:Ring", "--json"])
+        serial = _json(capsys)
+        argv = ["--workers", "2", "--scheduler", "local-cluster", "--no-progress"]
+        main(["check", "--system", f"{path}:Ring", "--json", *argv])
         assert _json(capsys) == serial
 
 
@@ -425,15 +444,21 @@ def _children(pid: int) -> list[int]:
 
 
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads the process table from /proc")
-def test_sigint_during_a_parallel_exploration(tmp_path: Path) -> None:
+@pytest.mark.parametrize("where", [[], ["--scheduler", "local-cluster"]], ids=["local", "dask"])
+def test_sigint_during_a_parallel_exploration(tmp_path: Path, where: list[str]) -> None:
+    # As a Ctrl-C on a terminal: the signal goes to the whole process group, the
+    # worker processes (Dask's too) included; only the command's one line is printed.
+    if where:
+        pytest.importorskip("distributed")
     path = tmp_path / "slow.py"
     path.write_text(SLOW)
     argv = [sys.executable, "-m", "reversibility_cli", "check", "--system", f"{path}:slow"]
     process = subprocess.Popen(
-        [*argv, "--workers", "2", "--max-states", "100000"],
+        [*argv, "--workers", "2", "--max-states", "100000", "--no-progress", *where],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        start_new_session=True,
     )
     children: list[int] = []
     deadline = time.monotonic() + 60
@@ -442,7 +467,7 @@ def test_sigint_during_a_parallel_exploration(tmp_path: Path) -> None:
         children = _children(process.pid)
     assert len(children) >= 2, "the worker processes did not start"
     time.sleep(1.0)
-    process.send_signal(signal.SIGINT)
+    os.killpg(process.pid, signal.SIGINT)
     _, err = process.communicate(timeout=60)
     assert process.returncode == EXIT_INTERRUPTED, err
     assert err.strip().splitlines() == ["reversibility check: interrupted"], err
