@@ -366,8 +366,7 @@ def report(title: str, rows: list[dict[str, Any]], base: str) -> None:
         peak = r["peak"] / r["states"]
         extra = (
             f"  (workers: peak {r['children_peak'] / 2**20:.0f} MB, {r['children_cpu']:.2f} CPU s)"
-            if r["mode"] == "workers"
-            # Dask's worker processes are a fork server's children, not this process's.
+            if r["mode"] in ("workers", "cluster")
             else f"  ({r['wall'] / r['states'] * 1e6:.1f} µs per state)"
             if r["mode"] == "compiled" and r["system"] == "puzzle50"
             else ""
