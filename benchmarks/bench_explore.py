@@ -51,6 +51,7 @@ import gc
 import json
 import os
 import resource
+import statistics
 import subprocess
 import sys
 import time
@@ -384,6 +385,9 @@ def main() -> None:
     parser.add_argument(
         "--only", choices=["moves5", "double", "puzzle15", "puzzle50"], help="one system only"
     )
+    parser.add_argument(
+        "--rounds", type=int, default=1, help="puzzle50: rounds of the three modes (default 1)"
+    )
     parser.add_argument("--child", nargs=4, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
@@ -420,16 +424,31 @@ def main() -> None:
                 "2000 states, median of five passes)"
             )
             extra = {"iterations": iterations, "cols": cols}
-            rows = [
-                run_child(m, "puzzle50", rows_ * cols, extra)
-                for m in ("compiled", "workers", "cluster")
-            ]
-            report(
-                f"{rows_}x{cols} sliding puzzle with a ≥ 50 µs successor function, serial "
-                "against 2 workers",
-                rows,
-                "compiled",
-            )
+            # Rounds of the three modes one after another: the machine's speed drifts
+            # over minutes, so each ratio is of runs seconds apart, and their median
+            # is the figure.
+            ratios: dict[str, list[float]] = {"workers": [], "cluster": []}
+            for r in range(args.rounds):
+                rows = [
+                    run_child(m, "puzzle50", rows_ * cols, extra)
+                    for m in ("compiled", "workers", "cluster")
+                ]
+                report(
+                    f"{rows_}x{cols} sliding puzzle with a ≥ 50 µs successor function, serial "
+                    f"against 2 workers (round {r + 1} of {args.rounds})",
+                    rows,
+                    "compiled",
+                )
+                for row in rows[1:]:
+                    ratios[row["mode"]].append(row["wall"] / rows[0]["wall"])
+            if args.rounds > 1:
+                print(
+                    f"  median ratios over {args.rounds} rounds: "
+                    + ", ".join(
+                        f"{mode} {statistics.median(v):.2f}x ({', '.join(f'{x:.2f}' for x in v)})"
+                        for mode, v in ratios.items()
+                    )
+                )
     print(f"\nload average at the end: {load()}")
 
 
