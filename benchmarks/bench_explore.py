@@ -27,7 +27,7 @@ Systems:
   the frontier is most of the world).
 * ``puzzle50`` — the 3×3 and 2×5 sliding puzzles (181 440 and 1 814 400
   states) whose successor function (written on tuples, as a user would)
-  also computes (a loop calibrated on its own calls to cost at least 52 µs a call, so
+  also computes (a loop calibrated on its own calls to cost at least 60 µs a call, so
   at least 50 µs a state, as printed), serial against
   two workers; ``--quick`` takes the 2×4 puzzle (20 160 states).
 
@@ -172,8 +172,9 @@ def puzzle_successors(cols: int) -> Callable[[tuple[int, ...]], list[tuple[str, 
     return successors
 
 
-#: What the puzzle50 successor function is calibrated to cost a call (≥ 50 µs, issue 23).
-SUCCESSOR_COST = 52e-6
+#: What the puzzle50 successor function is calibrated to cost a call: above the 50 µs of
+#: issue 23 by a margin, as the machine's speed drifts by a fifth between calibration and run.
+SUCCESSOR_COST = 60e-6
 
 
 def busy(iterations: int) -> int:
@@ -388,6 +389,9 @@ def main() -> None:
     parser.add_argument(
         "--rounds", type=int, default=1, help="puzzle50: rounds of the three modes (default 1)"
     )
+    parser.add_argument(
+        "--puzzles", nargs="*", default=None, help="puzzle50: only these boards (3x3, 2x5)"
+    )
     parser.add_argument("--child", nargs=4, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
@@ -416,7 +420,10 @@ def main() -> None:
         rows = [run_child("arrays", "puzzle15", 16, {"max_states": bound})]
         report("15-puzzle in 64 bits, explore_arrays", rows, "")
     if args.only in (None, "puzzle50"):
-        for rows_, cols in ((2, 4),) if quick else ((3, 3), (2, 5)):
+        boards = ((2, 4),) if quick else ((3, 3), (2, 5))
+        if args.puzzles:
+            boards = tuple(b for b in boards if f"{b[0]}x{b[1]}" in args.puzzles)
+        for rows_, cols in boards:
             iterations, cost = calibrate_successor(cols, rows_ * cols, SUCCESSOR_COST)
             print(
                 f"\npuzzle50 {rows_}x{cols}: {iterations} iterations of busy work; the "
