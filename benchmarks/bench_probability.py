@@ -37,9 +37,10 @@ alone).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numpy as np
@@ -47,6 +48,7 @@ import numpy as np
 import reversibility as rv
 from lts.compiled import CompiledLTS
 from reversibility.probability import probability_regions
+from reversibility.probability._certificates import Quotient
 
 PRECISION = 1e-6
 
@@ -90,6 +92,23 @@ def slippery_lake(
     _, _, ptr = C.pairs()
     C.prob = weight / np.repeat(np.add.reduceat(weight, ptr[:-1]), np.diff(ptr))
     return C, goal
+
+
+@contextlib.contextmanager
+def counting_factorisations() -> Iterator[list[int]]:
+    """Count the sparse LU factorisations of certified policy iteration (one per round)."""
+    count = [0]
+    factor = Quotient.factor
+
+    def counted(self: Quotient, rows: np.ndarray) -> Any:
+        count[0] += 1
+        return factor(self, rows)
+
+    Quotient.factor = counted  # type: ignore[method-assign]
+    try:
+        yield count
+    finally:
+        Quotient.factor = factor  # type: ignore[method-assign]
 
 
 def best_of(fn: Callable[[], Any], repeat: int) -> tuple[float, Any]:
@@ -230,13 +249,15 @@ def probability_part(size: int, repeat: int) -> None:
     print(f"MDP: {C.n_states} states, {len(C.pairs()[0])} pairs, {C.n_transitions} transitions")
 
     t_regions, regions = best_of(lambda: probability_regions(C, targets), args.repeat)
-    t_prob, ours = best_of(lambda: rv.return_probability(C, targets, precision=PRECISION), 1)
+    with counting_factorisations() as factorisations:
+        t_prob, ours = best_of(lambda: rv.return_probability(C, targets, precision=PRECISION), 1)
     zero, one = int(regions.zero.sum()), int(regions.one.sum())
     print(f"probability 0: {zero} states, probability 1: {one}, numeric: {C.n_states - zero - one}")
     print(f"ours  prob0/1   {t_regions * 1e3:9.1f} ms")
     print(
-        f"ours  Pmax      {t_prob * 1e3:9.1f} ms  ({ours.iterations} sweeps, then "
-        f"{ours.method}; bound {ours.bound:.2g}; load average {os.getloadavg()[0]:.2f})"
+        f"ours  Pmax      {t_prob * 1e3:9.1f} ms  ({ours.iterations} sweeps, "
+        f"{factorisations[0]} sparse LU factorisations, then {ours.method}; "
+        f"bound {ours.bound:.2g}; load average {os.getloadavg()[0]:.2f})"
     )
     try:
         import stormpy

@@ -40,6 +40,7 @@ bound also covers.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -310,13 +311,21 @@ def _switch(
 
 
 def certified_policy_iteration(
-    quo: Quotient, lower: FloatArray
+    quo: Quotient,
+    lower: FloatArray,
+    *,
+    improve: Callable[[FloatArray], FloatArray] | None = None,
 ) -> tuple[FloatArray, float, IndexArray] | None:
     """Policy iteration from the policy greedy for ``lower``, then a certified bound.
 
     First in floats (one sparse LU factorisation and solve per round) until
     no row gains more than :data:`FLOAT_IMPROVEMENT` — cheap, but float noise
-    could make it cycle on ill-conditioned worlds, so it stops there; then
+    could make it cycle on ill-conditioned worlds, so it stops there. While
+    some row gains, ``improve`` (if given) maps the policy's value to a
+    better guess of the optimum (sweeps of value iteration), and the next
+    policy is the one greedy for that guess where it differs from the
+    current one, which saves rounds (a policy's value propagates only as far
+    as its own paths go; the sweeps carry the improvement further). Then
     with refined values and error-free residuals, switching only rows whose
     gain is certainly positive, until none is. Returns ``(v, bound, rows)``:
     float values with ``|v - v*| ≤ bound`` on every node, rounding included,
@@ -326,6 +335,7 @@ def certified_policy_iteration(
     rows = quo.greedy(lower)
     g = quo.group_of_row
     rounds = 0
+    seen: set[int] = set()
     while rounds < POLICY_ITERATION_BUDGET:
         rounds += 1
         lu = quo.factor(rows)
@@ -336,6 +346,12 @@ def certified_policy_iteration(
         new = _switch(quo, rows, gain, FLOAT_IMPROVEMENT * (1.0 + np.abs(v)))
         if new is None:
             break
+        if improve is not None:
+            # Never a policy met before: the plain switch improves strictly, so no cycle.
+            seen.add(hash(rows.tobytes()))
+            greedy = quo.greedy(improve(v))
+            if hash(greedy.tobytes()) not in seen:
+                new = greedy
         rows = new
     while rounds < POLICY_ITERATION_BUDGET:
         vh, vl, R, err = _refine(quo, lu, rows)

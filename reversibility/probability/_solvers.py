@@ -5,9 +5,11 @@ fixed the states of probability 0 and 1 is solved here:
 
 * :func:`solve_reach` — maximal reachability by *interval iteration*
   (Haddad & Monmege 2014; Baier, Klein, Leuschner, Parker, Wunderlich 2017)
-  after collapsing the end components of the remaining states, switching to
-  *certified policy iteration* (exact sparse LU solves and an a-posteriori
-  bound) on slow worlds;
+  after collapsing the end components of the remaining states, by sound
+  Gauss–Seidel sweeps (``probability._sweeps``) where the compiled sweep is
+  built and Jacobi sweeps otherwise, switching to *certified policy
+  iteration* (exact sparse LU solves and an a-posteriori bound) on slow
+  worlds, from the policy greedy for the Gauss–Seidel lower iterate;
 * :func:`solve_reach_within` and :func:`batched_within` — bounded returns
   (``within=k``) by ``k`` steps of backward induction, one target or a block
   of targets at once;
@@ -21,6 +23,7 @@ in ``docs/probability.md``.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -44,6 +47,7 @@ from reversibility.probability._fixpoints import (
     reach_region,
     strong_cyclic,
 )
+from reversibility.probability._sweeps import Sweeper, compiled_gauss_seidel
 
 __all__ = [
     "ABOVE_ZERO",
@@ -66,6 +70,14 @@ SWEEPS_BEFORE_POLICY_ITERATION = 100
 DIRECT_SOLVE_NODES = 5000
 #: The sweeps first tried on such a small collapsed MDP (enough for fast worlds).
 SWEEPS_BEFORE_DIRECT_SOLVE = 20
+#: Gauss–Seidel sweeps of the lower iterate alone before certified policy
+#: iteration starts from the policy greedy for it: each sweep costs about a
+#: hundredth of a factorisation at 10⁶ transitions, and 300 of them take the
+#: rounds of the benchmark's grid from 48 factorisations to 20 there.
+SEED_SWEEPS = 300
+#: Gauss–Seidel sweeps of each policy's value before the next policy is taken
+#: greedy for the result (fewer rounds; nothing sound rests on these sweeps).
+SWEEPS_BETWEEN_ROUNDS = 30
 #: Policy iteration for expected times switches an action only when it gains
 #: more than this, relative to the value (rounding must not make it cycle).
 IMPROVEMENT_TOLERANCE = 1e-12
@@ -156,8 +168,10 @@ def solve_reach(
         dnode[out],
         one[e_dst[out]].astype(np.float64),
     )
-    LU = np.zeros((n_nodes, 2))
-    LU[:, 1] = 1.0
+    # The iterates: Gauss-Seidel sweeps in place (compiled), else Jacobi sweeps of LU.
+    sweeper = Sweeper(quotient) if compiled_gauss_seidel is not None else None
+    L, U = np.zeros(n_nodes), np.ones(n_nodes)
+    LU = np.stack([L, U], axis=1)
     gap = half_gap = 1.0
     iterations = 0
     method = "interval-iteration"
@@ -179,7 +193,22 @@ def solve_reach(
                 and _slow(half_gap, gap, SWEEPS_BEFORE_POLICY_ITERATION // 2, precision)
             )
         ):
-            certified = certified_policy_iteration(quotient, LU[:, 0])
+            improve = None
+            if sweeper is None:
+                lower = LU[:, 0]
+            else:
+                # More sweeps of L alone (still a sound lower bound) seed the policy.
+                seed = (
+                    min(SEED_SWEEPS, max_iterations - iterations)
+                    if n_nodes > DIRECT_SOLVE_NODES
+                    else 0
+                )
+                for i in range(seed):
+                    sweeper.sweep(L, upper=False, backward=(iterations + i) % 2 == 1)
+                iterations += seed
+                lower = L
+                improve = _improver(sweeper)
+            certified = certified_policy_iteration(quotient, lower, improve=improve)
             # The allowance, as for interval iteration: the certificate holds for
             # the probabilities as floats, not for the decimals they round.
             if certified is not None and certified[1] + ROUNDING_ALLOWANCE <= precision:
@@ -187,15 +216,24 @@ def solve_reach(
                 bound += ROUNDING_ALLOWANCE
                 method = "policy-iteration"
                 break
-        q = M @ LU + reward[:, None]
-        LU = np.maximum.reduceat(q, group_starts, axis=0)
+            if iterations >= max_iterations:
+                continue
+        if sweeper is None:
+            q = M @ LU + reward[:, None]
+            LU = np.maximum.reduceat(q, group_starts, axis=0)
+            L, U = LU[:, 0], LU[:, 1]
+        else:
+            backward = iterations % 2 == 1
+            sweeper.sweep(L, upper=False, backward=backward)
+            sweeper.sweep(U, upper=True, backward=backward)
         iterations += 1
-        gap = float(np.max(LU[:, 1] - LU[:, 0]))
+        # Rounded up: the float difference is within a unit roundoff of the exact one.
+        gap = float(np.max(U - L)) * (1.0 + 4.0 * UNIT_ROUNDOFF)
     if node_values is None:
-        node_values = LU.mean(axis=1)
+        node_values = (L + U) / 2.0
         bound = gap / 2.0 + ROUNDING_ALLOWANCE
         # Greedy for the lower iterate L: F_σ(L) = F(L) ≥ L, so σ achieves at least L.
-        rows = quotient.greedy(LU[:, 0])
+        rows = quotient.greedy(L)
     values[qstates] = np.clip(node_values, ABOVE_ZERO, BELOW_ONE)[node_of_q]
     if want_policy:
         assert rows is not None and choice is not None
@@ -210,6 +248,18 @@ def solve_reach(
         walkers = maybe & ~seeds
         choice[walkers] = choice_towards(mdp, internal, pred, walkers)[walkers]
     return Reach(values, bound, iterations, method, choice if want_policy else None)
+
+
+def _improver(sweeper: Sweeper) -> Callable[[FloatArray], FloatArray]:
+    """Sweeps of a policy's value towards the optimum, to choose the next policy from."""
+
+    def improve(v: FloatArray) -> FloatArray:
+        w = np.clip(v, 0.0, 1.0)
+        for i in range(SWEEPS_BETWEEN_ROUNDS):
+            sweeper.sweep(w, upper=False, backward=i % 2 == 1)
+        return w
+
+    return improve
 
 
 def _slow(before: float, now: float, sweeps: int, precision: float) -> bool:
