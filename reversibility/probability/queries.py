@@ -265,9 +265,16 @@ def return_probability(
     ``i``; both converge to the unique fixpoint. Stopping when
     ``max(U - L) ≤ 2 · precision`` and answering ``(L + U) / 2`` is
     therefore within ``max(U - L) / 2 = result.bound ≤ precision`` of the
-    truth in exact arithmetic. Each sweep rounds convex combinations of
-    values in ``[0, 1]`` (about ``1e-16`` each); the reported bound adds an
-    allowance of ``1e-14`` for it, far below the default precision.
+    truth in exact arithmetic. The sweeps are Gauss–Seidel sweeps where the
+    compiled pass is built (each state updated from the values already
+    updated in the same sweep, alternately forwards and backwards): raising
+    a post-fixpoint ``L ≤ F(L)`` at one state to at most ``F(L)`` there
+    keeps it a post-fixpoint, so ``L ≤ v*`` still (and dually for ``U``);
+    each update is rounded with a margin that keeps these inequalities
+    exact for the probabilities as given. Numpy's Jacobi sweeps, without
+    the compiled pass, round convex combinations of values in ``[0, 1]``
+    (about ``1e-16`` each); the reported bound adds an allowance of
+    ``1e-14`` in both cases, far below the default precision.
 
     A sweep costs ``O(m)``. The number of sweeps grows with how long a
     policy may stay inside ``Q`` (not with self-loops, which are divided
@@ -278,9 +285,11 @@ def return_probability(
     *Certified policy iteration, for slow worlds* (``method="auto"``).
     If after 100 sweeps the gap's rate predicts more than 400 further
     sweeps, policy iteration runs on the collapsed MDP from the policy
-    greedy for ``L``, each policy ``σ`` evaluated by an exact sparse LU
-    solve (:func:`scipy.sparse.linalg.splu`), until no row gains more than
-    ``1e-12``. Its answer ``v`` is then bounded a posteriori. Let
+    greedy for ``L`` (after 300 more Gauss–Seidel sweeps of ``L`` on
+    collapsed MDPs of more than 5 000 nodes, and with 30 sweeps of each
+    policy's value choosing the next policy), each policy ``σ`` evaluated
+    by an exact sparse LU solve (:func:`scipy.sparse.linalg.splu`), until
+    no row gains more than ``1e-12``. Its answer ``v`` is then bounded a posteriori. Let
     ``res_a = r_a + P_a v - v`` (the residual of row ``a``), ``ρ = max(res,
     0)`` (plus ``1e-15`` for its rounding), and ``W ≥ 1`` the expected stay
     in ``Q`` under a policy (first ``σ``'s own, from the same factors), with
