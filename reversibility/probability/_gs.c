@@ -23,7 +23,7 @@
  *              values, upper, backward) -> largest change of a value
  *   group_ptr  int64[N+1]  the rows of node x are group_ptr[x]:group_ptr[x+1]
  *   edge_ptr   int64[R+1]  the outcomes of row a are edge_ptr[a]:edge_ptr[a+1]
- *   edge_node  int64[E]    the node reached, or -1 for a state of fixed value
+ *   edge_node  int32[E]    the node reached, or -1 for a state of fixed value
  *   edge_p     float64[E]  the outcome's probability
  *   edge_value float64[E]  the fixed value where edge_node is -1
  *   scale      float64[R]  per row: the rounding-proof 1 / leave (see above)
@@ -85,14 +85,15 @@ gauss_seidel(PyObject *self, PyObject *args)
     PyObject *result = NULL;
     if (get_buffer(gp_o, &gp, "lq", 8, 0, "group_ptr") < 0 ||
         get_buffer(ep_o, &ep, "lq", 8, 0, "edge_ptr") < 0 ||
-        get_buffer(en_o, &en, "lq", 8, 0, "edge_node") < 0 ||
+        get_buffer(en_o, &en, "i", 4, 0, "edge_node") < 0 ||
         get_buffer(p_o, &pb, "d", 8, 0, "edge_p") < 0 ||
         get_buffer(ev_o, &ev, "d", 8, 0, "edge_value") < 0 ||
         get_buffer(sc_o, &sc, "d", 8, 0, "scale") < 0 ||
         get_buffer(v_o, &vb, "d", 8, 1, "values") < 0)
         goto done;
     Py_ssize_t N = vb.view.shape[0], R = sc.view.shape[0], E = en.view.shape[0];
-    const int64_t *GP = gp.view.buf, *EP = ep.view.buf, *EN = en.view.buf;
+    const int64_t *GP = gp.view.buf, *EP = ep.view.buf;
+    const int32_t *EN = en.view.buf;
     const double *P = pb.view.buf, *EV = ev.view.buf, *SC = sc.view.buf;
     double *V = vb.view.buf;
     if (gp.view.shape[0] != N + 1 || ep.view.shape[0] != R + 1 || pb.view.shape[0] != E ||
@@ -123,7 +124,7 @@ gauss_seidel(PyObject *self, PyObject *args)
         for (int64_t a = GP[x]; a < GP[x + 1]; a++) {
             double s = 0.0;
             for (int64_t e = EP[a]; e < EP[a + 1]; e++) {
-                int64_t y = EN[e];
+                int32_t y = EN[e];
                 if (y >= N || y < -1) {
                     bad = 1;
                     break;

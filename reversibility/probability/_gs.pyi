@@ -4,7 +4,7 @@ import numpy.typing as npt
 def gauss_seidel(
     group_ptr: npt.NDArray[np.int64],
     edge_ptr: npt.NDArray[np.int64],
-    edge_node: npt.NDArray[np.int64],
+    edge_node: npt.NDArray[np.int32],
     edge_p: npt.NDArray[np.float64],
     edge_value: npt.NDArray[np.float64],
     scale: npt.NDArray[np.float64],

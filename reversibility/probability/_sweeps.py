@@ -70,7 +70,7 @@ IndexArray = npt.NDArray[np.int64]
 def gauss_seidel_py(
     group_ptr: IndexArray,
     edge_ptr: IndexArray,
-    edge_node: IndexArray,
+    edge_node: npt.NDArray[np.int32],
     edge_p: FloatArray,
     edge_value: FloatArray,
     scale: FloatArray,
@@ -120,7 +120,10 @@ class Sweeper:
     def __init__(self, quo: Quotient, *, compiled: bool = True) -> None:
         self.group_ptr = np.append(quo.group_starts, quo.n_rows).astype(np.int64)
         self.edge_ptr = np.ascontiguousarray(quo.edge_ptr, dtype=np.int64)
-        self.edge_node = np.ascontiguousarray(quo.edge_node, dtype=np.int64)
+        # 32-bit node numbers: a third less memory traffic per outcome in the sweeps.
+        if quo.n_nodes >= 2**31:
+            raise ValueError(f"{quo.n_nodes} nodes: more than 32-bit indices can number")
+        self.edge_node = np.ascontiguousarray(quo.edge_node, dtype=np.int32)
         self.edge_p = np.ascontiguousarray(quo.edge_p, dtype=np.float64)
         self.edge_value = np.ascontiguousarray(quo.edge_value, dtype=np.float64)
         k = np.diff(self.edge_ptr).astype(np.float64)
