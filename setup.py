@@ -21,11 +21,17 @@ setup(
     ext_modules=[
         Extension("lts._adjacency", sources=["lts/_adjacency.c"], optional=True),
         Extension("lts._autparse", sources=["lts/_autparse.c"], optional=True),
-        Extension("reversibility._ec", sources=["reversibility/_ec.c"], optional=True),
+        Extension(
+            "reversibility._ec",
+            sources=["reversibility/_ec.c"],
+            depends=["reversibility/_buffers.h"],
+            optional=True,
+        ),
         Extension("lts._explore", sources=["lts/_explore.c"], optional=True),
         Extension(
             "reversibility.probability._gs",
             sources=["reversibility/probability/_gs.c"],
+            depends=["reversibility/_buffers.h"],
             # Its numpy twin repeats its float operations one for one: no fused multiply-adds.
             extra_compile_args=[] if sys.platform == "win32" else ["-ffp-contract=off"],
             optional=True,
