@@ -205,18 +205,8 @@ def calibrate(seconds: float = 50e-6) -> int:
 
 def sample_states(cols: int, size: int, count: int = 2000) -> list[tuple[int, ...]]:
     """The first ``count`` states of the puzzle's breadth-first search."""
-    seen = hand_bfs_bounded((*range(1, size), 0), puzzle_successors(cols), count)
-    return list(seen)
-
-
-def hand_bfs_bounded(initial: Any, successors: Callable[[Any], Any], count: int) -> list[Any]:
-    seen = {initial: None}
-    queue = deque([initial])
-    while queue and len(seen) < count:
-        for _, y in successors(queue.popleft()):
-            seen.setdefault(y, None)
-            queue.append(y)
-    return list(seen)[:count]
+    C = lts.explore((*range(1, size), 0), puzzle_successors(cols), max_states=count, compiled=True)
+    return list(C.states)
 
 
 def call_cost(successors: Callable[[Any], Any], states: list[Any]) -> float:
