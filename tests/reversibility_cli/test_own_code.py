@@ -466,9 +466,16 @@ def test_sigint_during_a_parallel_exploration(tmp_path: Path, where: list[str]) 
         time.sleep(0.2)
         children = _children(process.pid)
     assert len(children) >= 2, "the worker processes did not start"
-    time.sleep(1.0)
+    # A Dask cluster's worker processes appear while it starts, and a Ctrl-C during
+    # its start is not seen (the workers are started ignoring it): wait past the start.
+    time.sleep(6.0 if where else 1.0)
     os.killpg(process.pid, signal.SIGINT)
-    _, err = process.communicate(timeout=60)
+    try:
+        _, err = process.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        os.killpg(process.pid, signal.SIGKILL)  # leave nothing behind, then fail
+        process.communicate()
+        raise
     assert process.returncode == EXIT_INTERRUPTED, err
     assert err.strip().splitlines() == ["reversibility check: interrupted"], err
     deadline = time.monotonic() + 10
