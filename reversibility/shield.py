@@ -711,8 +711,10 @@ class ExactShield(ReversibilityShield):
     -----
     The masks are computed once, in the constructor: one
     :func:`reversibility.classify` of the world (two when some transition
-    enters a goal: the pairs that may enter one are judged on their other
-    outcomes alone, conditioned on not entering it), then one dictionary
+    enters a goal: then every pair is judged in the world without the
+    transitions into goals, so that the pairs that may enter one are judged on
+    their other outcomes alone, conditioned on not entering it, and no pair
+    counts a way back that may end in a goal as lost), then one dictionary
     look-up per step. Each step is also checked against the world: ``O(1)``.
 
     Examples
@@ -796,8 +798,13 @@ the world (...)
             _condition_on_no_goal(rest, entering)
             others = dict(classify_world(rest, kind, d).items()) if rest.number_of_edges() else {}
             weak = d.pair == "weak"
-            for pair in entering:
-                verdict[pair] = weak or others.get(pair, True)
+            # Every pair is judged in that world, not only those that may enter
+            # a goal: a way back that may end in a goal is not a way lost.
+            for pair in verdict:
+                if pair in entering:
+                    verdict[pair] = weak or others.get(pair, True)
+                else:
+                    verdict[pair] = others[pair]
         n = len(self.labels)
         table: dict[Hashable, npt.NDArray[np.int8]] = {s: np.zeros(n, dtype=np.int8) for s in world}
         for (s, a), ok in verdict.items():

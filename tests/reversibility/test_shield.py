@@ -46,16 +46,18 @@ def test_import_reversibility_does_not_import_gymnasium() -> None:
 
 
 def expected_masks(G: object, goals: frozenset, **options: object) -> dict:
-    """classify's verdicts, with a goal outcome never a hazard."""
+    """classify's verdicts with a goal outcome never a hazard: in the world without goal entries."""
     verdict = rv.classify(G, **options)
     rest = G.copy()  # type: ignore[attr-defined]
     rest.remove_edges_from([(s, t, a) for s, t, a in G.edges(keys=True) if t in goals])  # type: ignore[attr-defined]
     rest.remove_nodes_from(list(goals))
     others = rv.classify(rest, **options)
     out: dict = {}
-    for (s, a), ok in verdict.items():
+    for s, a in verdict:
         if any(t in goals for t in lts.post(G, s, a)):
             ok = options["pair"] == "weak" or others.get((s, a), True)
+        else:  # judged in the same world: a way back that may end in a goal is no way lost
+            ok = others[s, a]
         out.setdefault(s, np.zeros(4, dtype=np.int8))[a] = ok
     return out
 
@@ -260,10 +262,24 @@ def test_the_docs_page_examples_run() -> None:
     assert namespace["frame"].ndim == 3
 
 
+def without_goal_entries(G: object, goals: frozenset) -> object:
+    """``G`` conditioned on entering no goal: goal entries removed, each pair renormalised."""
+    rest = G.copy()  # type: ignore[attr-defined]
+    rest.remove_edges_from([(s, t, a) for s, t, a in G.edges(keys=True) if t in goals])  # type: ignore[attr-defined]
+    rest.remove_nodes_from(list(goals))
+    for s, a in {(s, a) for s, _, a in rest.edges(keys=True)}:
+        outcomes = [rest.edges[s, t, a] for t in lts.post(rest, s, a)]
+        total = sum(d["prob"] for d in outcomes)
+        for d in outcomes:
+            d["prob"] /= total
+    return rest
+
+
 def test_a_probability_threshold_shield_masks_as_classify_does() -> None:
     env, G = frozen()
     shield = ReversibilityShield(env, world=G, reverses="probability", threshold=0.9)
-    verdict = rv.classify(G, reverses="probability", threshold=0.9)
+    rest = without_goal_entries(G, shield.goals)
+    verdict = rv.classify(rest, reverses="probability", threshold=0.9)
     compared = 0
     for s in G:
         mask, forced = shield.mask(s)
@@ -289,6 +305,28 @@ def test_a_goal_outcome_is_conditioned_away_under_a_threshold() -> None:
         env, world=G, reverses="probability", threshold=0.5, goals={9}, labels=[0, 1, 2, 3]
     )
     assert shield.mask(0)[0].tolist()[:2] == [0, 1]
+
+
+def test_a_way_back_that_may_end_in_a_goal_is_not_a_way_lost() -> None:
+    # Every pair is judged in the world without goal entries, not only the pairs that
+    # may enter a goal: on the 8x8 lake "right" slips only up or down the right-hand
+    # column, so 47 and 55 get back by it, and only their slip into the goal, 63,
+    # kept 39's moves under 0.9 (0.833) in the world with the goal.
+    env, G = frozen()
+    assert rv.classify(G, reverses="probability", threshold=0.9)[39, 1] is False
+    shield = ReversibilityShield(env, world=G)
+    assert shield.goals == {63}
+    assert shield.mask(39)[0].tolist() == [1, 1, 1, 1]
+    assert shield.mask(47)[0].tolist() == [0, 0, 1, 0] and not shield.mask(47)[1]
+    assert shield.mask(55)[0].tolist() == [0, 0, 1, 0]
+    strong_cyclic = ReversibilityShield(
+        env, world=G, reverses="strategies", pair="strong", hold="strong-cyclic"
+    )
+    assert strong_cyclic.mask(15)[0].tolist() == [1, 1, 1, 1]  # the goal is three rows away
+    # With no goals nothing is conditioned away: classify's verdicts as they are.
+    none = ReversibilityShield(env, world=G, goals=(), reverses="probability", threshold=0.9)
+    assert none.mask(39)[0].tolist() == [0, 0, 0, 1]
+    assert none.reversible(39, 1) is False
 
 
 # --- issue 26: the conventions RL libraries expect ----------------------------------------
