@@ -11,7 +11,7 @@ plus ``8 (n + 1)`` bytes of offsets, within the ~32 bytes/transition target.
 from __future__ import annotations
 
 import gc
-from collections.abc import Callable, Hashable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Hashable, Iterable, Iterator, Mapping, Sequence
 from itertools import chain, islice
 from typing import Any, NamedTuple
 
@@ -828,7 +828,7 @@ class CompiledLTS:
         ------
         LtsTypeError
             If ``values`` are not bools (numbers are refused rather than
-            read as truth values).
+            read as truth values), or are a mapping.
         LtsError
             If ``values`` is not one-dimensional with one value per pair.
 
@@ -839,6 +839,12 @@ class CompiledLTS:
         >>> C.pair_dict([True, False])
         {(0, 'a'): True, (1, 'b'): False}
         """
+        if isinstance(values, Mapping):
+            raise LtsTypeError(
+                f"pair_dict needs one bool per pair in pair order, got a {type(values).__name__}: "
+                "a mapping of pairs (such as classify's verdicts) is already that dict "
+                "(dict(verdicts))"
+            )
         ps, pa, _ = self.pairs()
         truth = np.asarray(values)
         if truth.dtype != np.bool_ and not (truth.size == 0 and truth.dtype == np.float64):

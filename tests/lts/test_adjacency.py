@@ -313,3 +313,10 @@ class TestPairDictRefuses:
 
     def test_an_empty_world_takes_an_empty_list(self) -> None:
         assert lts.compile(nx.MultiDiGraph()).pair_dict([]) == {}
+
+    def test_a_mapping_of_pairs_is_already_the_dict(self) -> None:
+        verdicts = rv.classify(self.C)  # classify's answer, a mapping: not one bool per pair
+        with pytest.raises(lts.LtsTypeError, match=r"dict\(verdicts\)"):
+            self.C.pair_dict(verdicts)
+        with pytest.raises(lts.LtsTypeError, match="mapping"):
+            self.C.pair_dict({(0, "a"): True, (1, "b"): True})
