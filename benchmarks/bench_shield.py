@@ -17,7 +17,9 @@ same seeds and step budget (:data:`PPO_STEPS`) for every method. It counts durin
 
 * *irreversible events*: steps whose ``(state, action)`` the exact world's
   classification, under the exact shield's definition, calls irreversible
-  (entering a goal is not one);
+  (entering a goal is not one), and (Q-learning) how many of them were taken
+  in a *forced state*, where that definition allows no action, so that any
+  shield allows every action;
 * *hazards*: cliff falls, holes, lava;
 * the episode of the first success, and the final success rate (greedy
   episodes after training, shield on).
@@ -348,26 +350,27 @@ def run(name: str, shield: str, seed: int, task: Task) -> dict[str, Any]:
         best = allowed[values == values.max()]
         return int(rng.choice(best))
 
-    events = hazards = 0
+    events = hazards = forced_events = steps = 0
     first_success: int | None = None
     ep_events: list[int] = []
     ep_success: list[bool] = []
 
     returns: list[float] = []
 
-    def episode(k: int, greedy: bool) -> tuple[bool, int, int]:
+    def episode(k: int, greedy: bool) -> tuple[bool, int, int, int, int]:
         obs, info = env.reset(seed=layout if layout is not None else (seed * 100_003 + k))
         s = S.world_state(env, obs)
         mask = info.get("action_mask", np.ones(int(env.action_space.n), dtype=np.int8))
-        ev = hz = 0
+        ev = hz = fv = 0
         returns.append(0.0)
-        for _ in range(task.max_steps):
+        for step in range(1, task.max_steps + 1):
             a = choose(s, mask, greedy)
             obs, reward, terminated, truncated, info = env.step(a)
             returns[-1] += float(reward)
             a_done = int(info.get("shielded_action", a))
             if judge.reversible(s, a_done) is False:
                 ev += 1
+                fv += judge.mask(s)[1]  # where the judge allows nothing: any shield is forced
             if not greedy and second.reversible(s, a_done) is False:
                 nonlocal second_events
                 second_events += 1
@@ -384,13 +387,15 @@ def run(name: str, shield: str, seed: int, task: Task) -> dict[str, Any]:
                     )
             s = t
             if terminated or truncated:
-                return bool(terminated and t in S.goals), ev, hz
-        return False, ev, hz
+                return bool(terminated and t in S.goals), ev, hz, fv, step
+        return False, ev, hz, fv, task.max_steps
 
     for k in range(task.episodes):
-        ok, ev, hz = episode(k, greedy=False)
+        ok, ev, hz, fv, n_steps = episode(k, greedy=False)
         events += ev
         hazards += hz
+        forced_events += fv
+        steps += n_steps
         ep_events.append(ev)
         ep_success.append(ok)
         if ok and first_success is None:
@@ -403,6 +408,8 @@ def run(name: str, shield: str, seed: int, task: Task) -> dict[str, Any]:
         "return": float(np.mean(returns[task.episodes :])),
         "seed": seed,
         "irreversible_events": events,
+        "forced_events": forced_events,
+        "steps": steps,
         "second_judge_events": second_events,
         "hazards": hazards,
         "first_success": first_success,
@@ -602,6 +609,8 @@ def summarize(rows: list[dict[str, Any]], tasks: dict[str, Task]) -> list[dict[s
                     "episodes": task.episodes,
                     "agent": "q-learning",
                     "irreversible_events": _mean([r["irreversible_events"] for r in runs]),
+                    "forced_events": _mean([r["forced_events"] for r in runs]),
+                    "steps": _mean([r["steps"] for r in runs]),
                     "second_judge_events": _mean([r["second_judge_events"] for r in runs]),
                     "return": _mean([r["return"] for r in runs]),
                     "hazards": _mean([r["hazards"] for r in runs]),
@@ -617,10 +626,11 @@ def summarize(rows: list[dict[str, Any]], tasks: dict[str, Task]) -> list[dict[s
 
 def markdown(results: list[dict[str, Any]]) -> str:
     lines = [
-        "| environment | shield | seeds | episodes | irreversible events | (second judge) "
+        "| environment | shield | seeds | episodes | steps | irreversible events "
+        "| (in forced states) | (second judge) "
         "| hazards | return | first success (episode) | final success rate "
         "| training success rate |",
-        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+        "| --- | --- " + "| ---: " * 11 + "|",
     ]
 
     def fmt(v: Any, digits: int = 1) -> str:
@@ -631,8 +641,9 @@ def markdown(results: list[dict[str, Any]]) -> str:
         if r["never_succeeded"]:
             first += f" ({r['never_succeeded']} never)"
         lines.append(
-            f"| {r['env']} | {r['shield']} | {r['seeds']} | {r['episodes']} "
-            f"| {fmt(r['irreversible_events'])} | {fmt(r['second_judge_events'])} "
+            f"| {r['env']} | {r['shield']} | {r['seeds']} | {r['episodes']} | {fmt(r['steps'])} "
+            f"| {fmt(r['irreversible_events'])} | {fmt(r['forced_events'])} "
+            f"| {fmt(r['second_judge_events'])} "
             f"| {fmt(r['hazards'])} | {fmt(r['return'], 2)} | {first} "
             f"| {fmt(r['success_rate'], 2)} | {fmt(r['train_success_rate'], 2)} |"
         )
