@@ -279,6 +279,9 @@ def setting(name: str) -> Setting:
 def shielded(name: str, env: Any, shield: str, S: Setting, seed: int) -> Any:
     """``env`` under the named shield (``"none"``: as it is).
 
+    The exact shield avoids forced states (``avoid_forced=True``: its masks
+    never lead where nothing is allowed; the same masks as without on every
+    task but the slippery lake, whose 20 forced cells it keeps clear of).
     The learned shield is the paper's learner testing the model of reverse
     pairs, except on slippery FrozenLake, where a reverse itself slips: there
     it is a :class:`ReturnLearner` (return probabilities from counts, the
@@ -291,6 +294,7 @@ def shielded(name: str, env: Any, shield: str, S: Setting, seed: int) -> Any:
             world=S.world,
             goals=S.goals,
             state_of=(lambda e: S.world_state(e, None)) if via_state else None,
+            avoid_forced=True,
             seed=seed,
             **DEFINITIONS[name],
         )

@@ -663,6 +663,15 @@ class ExactShield(ReversibilityShield):
         The rest of the definition, as for :func:`reversibility.classify`;
         ``reverses="probability"`` without a threshold takes
         :data:`DEFAULT_THRESHOLD`.
+    avoid_forced : bool
+        Also mask every action that may lead to a state where the shield
+        would be forced (nothing allowed there, or no action at all, as in
+        a hole), and so on back: the masks are then those of the largest set
+        of states whose allowed actions all keep to it (entering a goal
+        keeps to it); a state outside that set keeps its own mask. Default
+        ``False``: the masks are the definition's verdicts.
+        :meth:`~ReversibilityShield.reversible` answers by the definition
+        either way.
     unknown : {"error", "allow"}
         A state, or a transition, that the world does not have: a
         :class:`ShieldError` at that reset or step (the world does not match
@@ -692,6 +701,8 @@ class ExactShield(ReversibilityShield):
         The question the masks answer, built once by
         :func:`reversibility.kinds.define`.
     unknown : {"error", "allow"}
+        As given.
+    avoid_forced : bool
         As given.
 
     Raises
@@ -726,6 +737,11 @@ class ExactShield(ReversibilityShield):
     ('probability', 0.9)
     >>> shield.mask(0)[0].tolist(), shield.mask(18)[0].tolist()  # 18 lies above a hole
     ([1, 1, 1, 1], [1, 0, 0, 0])
+    >>> kept = ExactShield(env, world=lts.from_gymnasium(env), avoid_forced=True)
+    >>> kept.mask(39)[0].tolist()  # only "right", which slips up or down the edge
+    [0, 0, 1, 0]
+    >>> kept.reversible(39, 1)  # down is reversible, but may slip into 38, where all is forced
+    True
     >>> small = lts.from_gymnasium(gym.make("FrozenLake-v1"))  # 4x4: 16 states
     >>> ExactShield(gym.make("CliffWalking-v1"), world=small).reset()
     Traceback (most recent call last):
@@ -748,6 +764,7 @@ the world (...)
         max_length: int | None = None,
         budget: int = DEFAULT_BUDGET,
         threshold: float | None = None,
+        avoid_forced: bool = False,
         unknown: str = "error",
         key: Callable[[Any], Hashable] | None = None,
         state_of: Callable[[Any], Hashable] | None = None,
@@ -759,6 +776,7 @@ the world (...)
         recorded = _arguments(locals())
         if world is None:
             raise ShieldError("the exact shield needs world=")
+        _require_bool("avoid_forced", avoid_forced)
         if isinstance(env, gymnasium.Env):
             lts.check_world(world)
         self._setup(env, recorded)
@@ -782,6 +800,8 @@ the world (...)
         if goals is None:
             self.goals = goal_states(world)
         self._table = self._exact_table(world, kind, self.definition)
+        self.avoid_forced = avoid_forced
+        self._masks = self._kept(world, self._table) if avoid_forced else self._table
 
     def _exact_table(
         self, world: nx.MultiDiGraph, kind: Kind, d: Definition
@@ -817,6 +837,45 @@ the world (...)
             table[s][i] = 1 if ok else 0
         return table
 
+    def _kept(
+        self, world: nx.MultiDiGraph, table: dict[Hashable, npt.NDArray[np.int8]]
+    ) -> dict[Hashable, npt.NDArray[np.int8]]:
+        """The masks that never lead to a state where the shield is forced.
+
+        The largest set of states whose allowed actions can all keep to it (a
+        goal counts as kept): an action is dropped when some outcome lies
+        outside, a state when no action is left, until nothing changes
+        (``O(n + m)``). A state outside keeps its own mask.
+        """
+        goals = self.goals
+        rows = {s: row.copy() for s, row in table.items()}
+        live = {s for s, row in rows.items() if row.any() and world.out_degree(s)}
+        entering: dict[Hashable, list[tuple[Hashable, int]]] = {}
+        left: list[Hashable] = []
+        for s in live:
+            for t, keys in world.succ[s].items():
+                for a in keys:
+                    i = self._index[a]
+                    if not rows[s][i] or t in goals:
+                        continue
+                    if t in live:
+                        entering.setdefault(t, []).append((s, i))
+                    else:
+                        rows[s][i] = 0
+            if not rows[s].any():
+                left.append(s)
+        while left:
+            t = left.pop()
+            if t not in live:
+                continue
+            live.discard(t)
+            for s, i in entering.pop(t, ()):
+                if s in live and rows[s][i]:
+                    rows[s][i] = 0
+                    if not rows[s].any():
+                        left.append(s)
+        return {s: rows[s] if s in live else row for s, row in table.items()}
+
     def _verdict(self, state: Hashable, i: int) -> bool | None:
         row = self._table.get(state)
         if row is None or not self.world.out_degree(state):
@@ -849,7 +908,7 @@ the world (...)
         [1, 1, 0, 1]
         """
         require_hashable(state, "state")
-        row = self._table.get(state)
+        row = self._masks.get(state)
         if row is None:
             if self.unknown == "error":
                 raise ShieldError(self._not_in_world(state))

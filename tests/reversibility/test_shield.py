@@ -259,6 +259,7 @@ def test_the_docs_page_examples_run() -> None:
 
     namespace = run_scripts("safe-exploration.md")
     assert namespace["info"]["action_mask"].tolist() == [1, 1, 1, 1]
+    assert namespace["edge"] == [0, 0, 1, 0]
     assert namespace["frame"].ndim == 3
 
 
@@ -662,3 +663,87 @@ def test_the_exact_shield_keeps_a_random_agent_off_grass_and_corners() -> None:
         if terminated or truncated:
             shield.reset()
     assert wins > 0  # the goal stays reachable
+
+
+# --- avoid_forced: masks that never lead where the shield is forced ----------------------
+
+
+def kept_by_fixpoint(G: object, shield: object) -> dict:
+    """The largest set of states whose allowed actions keep to it, by the plain fixpoint."""
+    table = {s: shield.mask(s) for s in G}  # type: ignore[attr-defined]
+    live = {s for s, (m, forced) in table.items() if not forced and G.out_degree(s)}  # type: ignore[attr-defined]
+    goals = shield.goals  # type: ignore[attr-defined]
+
+    def keeps(s: object, a: int) -> bool:
+        return all(t in live or t in goals for t in lts.post(G, s, a))
+
+    while True:
+        allowed = {s: [a for a in range(4) if table[s][0][a] and keeps(s, a)] for s in live}
+        smaller = {s for s in live if allowed[s]}
+        if smaller == live:
+            return allowed
+        live = smaller
+
+
+@pytest.mark.parametrize("size", ["4x4", "8x8"])
+def test_avoid_forced_keeps_to_the_largest_set_that_never_forces(size: str) -> None:
+    env = gym.make("FrozenLake-v1", map_name=size, is_slippery=True)
+    G = lts.from_gymnasium(env)
+    plain = ReversibilityShield(env, world=G)
+    kept = ReversibilityShield(env, world=G, avoid_forced=True)
+    allowed = kept_by_fixpoint(G, plain)
+    for s in G:
+        mask, forced = kept.mask(s)
+        if s in allowed:
+            assert np.flatnonzero(mask).tolist() == allowed[s] and not forced, s
+        else:
+            assert mask.tolist() == plain.mask(s)[0].tolist(), s
+        for a in range(4):
+            assert kept.reversible(s, a) == plain.reversible(s, a)
+    if size == "8x8":
+        # the top two rows and the two edge columns, down which "right" and "left" slide
+        assert sorted(allowed) == [*range(17), 23, 24, 31, 32, 39, 40, 47, 48, 55, 56]
+        assert allowed[55] == [2] and allowed[0] == [0, 1, 2, 3]
+    else:
+        # only the top row, walked by "up" (which slips along it): the goal is out of reach
+        assert allowed == {0: [3], 1: [3], 2: [3], 3: [3]}
+
+
+def test_avoid_forced_agents_never_fall_nor_take_an_irreversible_step() -> None:
+    env = gym.make("FrozenLake-v1", map_name="8x8", is_slippery=True)
+    G = lts.from_gymnasium(env)
+    judge = ReversibilityShield(env, world=G)
+    shield = ReversibilityShield(
+        gym.make("FrozenLake-v1", map_name="8x8", is_slippery=True),
+        world=G,
+        avoid_forced=True,
+        seed=0,
+    )
+    rng = np.random.default_rng(0)
+    obs, info = shield.reset(seed=0)
+    wins = 0
+    for _ in range(5000):
+        allowed = np.flatnonzero(info["action_mask"])
+        a = int(rng.choice(allowed))
+        assert judge.reversible(obs, a) is True and not info["forced"]
+        obs, reward, terminated, truncated, info = shield.step(a)
+        assert not terminated or reward > 0  # a hole is never entered
+        wins += int(terminated)
+        if terminated or truncated:
+            obs, info = shield.reset()
+    assert wins > 0  # and the goal is still reached
+
+
+def test_avoid_forced_is_an_exact_shield_option() -> None:
+    from reversibility.shield import ReturnLearner, ShieldTypeError
+
+    env, G = frozen()
+    with pytest.raises(ShieldTypeError, match="avoid_forced=1 must be True or False"):
+        ReversibilityShield(env, world=G, avoid_forced=1)
+    with pytest.raises(
+        ShieldTypeError, match="avoid_forced= is not an option of the LearnedShield"
+    ):
+        ReversibilityShield(env, learner=ReturnLearner(), avoid_forced=True)
+    kept = ReversibilityShield(env, world=G, avoid_forced=True)
+    assert kept.avoid_forced is True and ReversibilityShield(env, world=G).avoid_forced is False
+    assert kept._saved_kwargs["avoid_forced"] is True  # recorded: a spec recreates it
