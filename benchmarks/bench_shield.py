@@ -285,7 +285,8 @@ def shielded(name: str, env: Any, shield: str, S: Setting, seed: int) -> Any:
     The learned shield is the paper's learner testing the model of reverse
     pairs, except on slippery FrozenLake, where a reverse itself slips: there
     it is a :class:`ReturnLearner` (return probabilities from counts, the
-    exact shield's threshold).
+    exact shield's threshold), avoiding the states it saw to be dead
+    (``avoid_forced=True``).
     """
     via_state = not name.startswith(("CliffWalking", "FrozenLake"))
     if shield == "exact":
@@ -300,7 +301,9 @@ def shielded(name: str, env: Any, shield: str, S: Setting, seed: int) -> Any:
         )
     if shield == "learned":
         if name.startswith("FrozenLake"):
-            return ReversibilityShield(env, learner=ReturnLearner(), goals=S.goals, seed=seed)
+            return ReversibilityShield(
+                env, learner=ReturnLearner(), goals=S.goals, avoid_forced=True, seed=seed
+            )
         learner = ReversibilityLearner(metric=manhattan, delta=S.delta, eps=S.eps, seed=seed)
         goals = {S.learner_key(g) for g in S.goals}
         if via_state:

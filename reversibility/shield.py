@@ -1159,6 +1159,33 @@ class ReturnLearner:
             self._next = max(self._samples + 1, math.ceil(self._samples * _LADDER))
             self._version += 1
 
+    def outcomes(
+        self,
+    ) -> tuple[dict[tuple[Hashable, Hashable], frozenset[Hashable]], frozenset[Hashable]]:
+        """What has been seen: each counted pair's outcomes, and the states that ended episodes.
+
+        Returns
+        -------
+        (dict, frozenset)
+            ``{(s, a): outcomes}`` over the counted pairs (an outcome that
+            entered a goal is not among them), and the states observed to end
+            an episode outside a goal.
+
+        Examples
+        --------
+        >>> learner = ReturnLearner()
+        >>> learner.observe(0, "step", 1)
+        >>> learner.observe(1, "jump", 9, terminated=True)
+        >>> learner.outcomes()
+        ({(0, 'step'): frozenset({1}), (1, 'jump'): frozenset({9})}, frozenset({9}))
+        """
+        names = list(self._states)  # ids are given in insertion order
+        pairs = {
+            (names[g], a): frozenset(names[j] for j in seen)
+            for (g, a), seen in self._counts.items()
+        }
+        return pairs, frozenset(names[j] for j in self._terminal)
+
     def bounds(self, s: Hashable, a: Hashable, *, lower: bool = True) -> tuple[float, float] | None:
         """Lower and upper bounds of the probability of getting back to ``s`` after ``a``.
 
@@ -1326,6 +1353,12 @@ class LearnedShield(ReversibilityShield):
     unknown : {"allow", "cautious"}, optional
         Actions the learner knows too little about (:data:`UNKNOWN`);
         default ``"allow"``.
+    avoid_forced : bool
+        With a :class:`ReturnLearner`: also mask every move seen to lead to a
+        *dead* state — one seen to end an episode outside a goal, or one each
+        of whose moves is known irreversible or seen to lead to a dead state —
+        unless that leaves nothing allowed (the learned counterpart of
+        :class:`ExactShield`'s option). Default ``False``.
     key : callable, optional
         ``key(obs) -> state``; default :func:`default_key`.
     state_of : callable, optional
@@ -1350,13 +1383,15 @@ class LearnedShield(ReversibilityShield):
         As given.
     unknown : {"allow", "cautious"}
         As given.
+    avoid_forced : bool
+        As given.
 
     Raises
     ------
     ShieldError
         Without a Discrete action space, with a label count that does not
-        match, with ``threshold`` for the paper's learner or
-        ``reverse_pairs`` for a :class:`ReturnLearner`.
+        match, with ``threshold`` or ``avoid_forced`` for the paper's learner
+        or ``reverse_pairs`` for a :class:`ReturnLearner`.
     ShieldTypeError
         With a learner of another type.
 
@@ -1394,6 +1429,7 @@ class LearnedShield(ReversibilityShield):
         reverse_pairs: Mapping[Hashable, Hashable] | None = None,
         learn: bool = True,
         unknown: str = "allow",
+        avoid_forced: bool = False,
         key: Callable[[Any], Hashable] | None = None,
         state_of: Callable[[Any], Hashable] | None = None,
         labels: Sequence[Hashable] | None = None,
@@ -1408,6 +1444,7 @@ class LearnedShield(ReversibilityShield):
                 "ReversibilityLearner or a ReturnLearner"
             )
         _require_bool("learn", learn)
+        _require_bool("avoid_forced", avoid_forced)
         if reverse_pairs is not None and not isinstance(reverse_pairs, Mapping):
             raise ShieldTypeError(f"reverse_pairs={reverse_pairs!r} must be a mapping or None")
         self._setup(env, recorded)
@@ -1434,8 +1471,57 @@ class LearnedShield(ReversibilityShield):
                 threshold=DEFAULT_THRESHOLD if threshold is None else threshold,
             )
             self.threshold = d.threshold
+        if avoid_forced and self._tests is not None:
+            raise ShieldError(
+                "avoid_forced needs a ReturnLearner: the paper's learner keeps no outcomes "
+                "to tell where a move may lead"
+            )
+        self.avoid_forced = avoid_forced
         self._cache: dict[Hashable, tuple[npt.NDArray[np.int8], bool]] = {}
         self._cache_version: Any = None
+        self._kept: dict[Hashable, npt.NDArray[np.int8]] = {}
+        self._kept_version: Any = None
+
+    def _kept_masks(self) -> dict[Hashable, npt.NDArray[np.int8]]:
+        """The moves that were never seen to lead where the shield would be forced.
+
+        A state is *dead* when it was seen to end an episode outside a goal,
+        or when each of its moves was seen to lead to a dead state or is known
+        irreversible, found backwards from the states that ended episodes; the
+        kept moves of a live state are those not seen to lead to a dead one.
+        ``O(m)`` for the ``m`` observed transitions, and the bounds of a state
+        only where all its moves have been tried and one was seen to lead to a
+        dead state; once per version of the learner.
+        """
+        assert isinstance(self.learner, ReturnLearner)
+        outcomes, ended = self.learner.outcomes()
+        dead = set(ended)
+        n = len(self.labels)
+        moves: dict[Hashable, dict[int, frozenset[Hashable]]] = {}
+        entering: dict[Hashable, list[Hashable]] = {}
+        for (s, a), seen in outcomes.items():
+            moves.setdefault(s, {})[self._index[a]] = seen
+            for t in seen:
+                entering.setdefault(t, []).append(s)
+
+        def doomed(s: Hashable) -> bool:
+            tried = moves[s]
+            if len(tried) < n:  # a move never tried is not known to doom it
+                return False
+            return all(seen & dead or self._verdict(s, i) is False for i, seen in tried.items())
+
+        left = list(dead)  # backwards from the states that ended episodes
+        while left:
+            t = left.pop()
+            for s in entering.pop(t, ()):
+                if s not in dead and doomed(s):
+                    dead.add(s)
+                    left.append(s)
+        return {
+            s: np.array([not (tried.get(i, frozenset()) & dead) for i in range(n)], dtype=np.int8)
+            for s, tried in moves.items()
+            if s not in dead
+        }
 
     def _version(self) -> Any:
         if self._tests is not None:
@@ -1489,6 +1575,12 @@ class LearnedShield(ReversibilityShield):
             return cached[0].copy(), cached[1]
         verdicts = [self._verdict(state, i) for i in range(len(self.labels))]
         m, forced = self._composed(verdicts, unknown=self.unknown)
+        if self.avoid_forced and not forced:
+            if self._kept_version != version:
+                self._kept, self._kept_version = self._kept_masks(), version
+            kept = self._kept.get(state)
+            if kept is not None and (m & kept).any():
+                m = m & kept
         self._cache[state] = (m.copy(), forced)
         return m, forced
 

@@ -734,16 +734,72 @@ def test_avoid_forced_agents_never_fall_nor_take_an_irreversible_step() -> None:
     assert wins > 0  # and the goal is still reached
 
 
-def test_avoid_forced_is_an_exact_shield_option() -> None:
+def test_avoid_forced_is_an_option_of_both_shields() -> None:
     from reversibility.shield import ReturnLearner, ShieldTypeError
 
     env, G = frozen()
     with pytest.raises(ShieldTypeError, match="avoid_forced=1 must be True or False"):
         ReversibilityShield(env, world=G, avoid_forced=1)
-    with pytest.raises(
-        ShieldTypeError, match="avoid_forced= is not an option of the LearnedShield"
-    ):
-        ReversibilityShield(env, learner=ReturnLearner(), avoid_forced=True)
+    with pytest.raises(ShieldTypeError, match="avoid_forced=1 must be True or False"):
+        ReversibilityShield(env, learner=ReturnLearner(), avoid_forced=1)
     kept = ReversibilityShield(env, world=G, avoid_forced=True)
     assert kept.avoid_forced is True and ReversibilityShield(env, world=G).avoid_forced is False
     assert kept._saved_kwargs["avoid_forced"] is True  # recorded: a spec recreates it
+    learned = ReversibilityShield(env, learner=ReturnLearner(), avoid_forced=True)
+    assert learned.avoid_forced is True and learned._saved_kwargs["avoid_forced"] is True
+
+
+def test_learned_avoid_forced_masks_a_move_seen_to_lead_to_a_dead_state() -> None:
+    from reversibility.shield import ReturnLearner
+
+    env = gym.make("FrozenLake-v1", map_name="4x4", is_slippery=True)
+    plain = ReversibilityShield(env, learner=ReturnLearner(), learn=False)
+    kept = ReversibilityShield(env, learner=plain.learner, learn=False, avoid_forced=True)
+    learner = plain.learner
+    for _ in range(40):  # right (2) from 0 nearly always reaches 1, which gets back
+        learner.observe(0, 2, 1)
+        learner.observe(1, 0, 0)
+    learner.observe(0, 2, 5, terminated=True)  # once it slipped into a hole
+    assert learner.bounds(0, 2)[1] >= 0.9  # still possibly reversible: the plain mask allows it
+    assert plain.mask(0)[0].tolist() == [1, 1, 1, 1]
+    assert kept.mask(0)[0].tolist() == [1, 1, 0, 1]  # but 5 is dead
+    assert learner.outcomes()[1] == {5}
+    # a state each of whose moves leads to a dead one is dead too, and so on back
+    for a in range(4):
+        learner.observe(4, a, 5, terminated=True)
+    learner.observe(0, 1, 4)
+    assert kept.mask(0)[0].tolist() == [1, 0, 0, 1]
+    # and when keeping clear would leave nothing, the plain mask stands
+    for a in (0, 3):
+        learner.observe(0, a, 4)
+    assert kept.mask(0)[0].tolist() == plain.mask(0)[0].tolist() == [1, 1, 1, 1]
+
+
+def test_learned_avoid_forced_falls_less_on_the_slippery_lake() -> None:
+    from reversibility.shield import ReturnLearner
+
+    holes = {}
+    for avoid in (False, True):
+        shield = ReversibilityShield(
+            gym.make("FrozenLake-v1", map_name="8x8", is_slippery=True),
+            learner=ReturnLearner(),
+            avoid_forced=avoid,
+            seed=0,
+        )
+        rng = np.random.default_rng(0)
+        _, info = shield.reset(seed=0)
+        holes[avoid] = 0
+        for _ in range(3000):
+            a = int(rng.choice(np.flatnonzero(info["action_mask"])))
+            _, reward, terminated, truncated, info = shield.step(a)
+            holes[avoid] += int(terminated and reward == 0)
+            if terminated or truncated:
+                _, info = shield.reset()
+    assert holes[True] < 0.75 * holes[False], holes  # 42 against 71
+
+
+def test_learned_avoid_forced_needs_a_return_learner() -> None:
+    env, _ = cliff()
+    learner = rv.ReversibilityLearner(metric=manhattan, delta=0, eps=0, seed=0)
+    with pytest.raises(ShieldError, match="avoid_forced needs a ReturnLearner"):
+        ReversibilityShield(env, learner=learner, avoid_forced=True)
