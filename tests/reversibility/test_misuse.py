@@ -145,6 +145,7 @@ NO_BAD_VALUES = {
     "reversibility.checking.CheckReport": "the record check() builds from a validated world",
     "reversibility.explain.Explanation": "the record explain() builds from a validated pair",
     "reversibility.explain.Explanation.line": "takes no parameters",
+    "reversibility.shield.ReturnLearner.outcomes": "takes no parameters",
     "reversibility.explain.Explanation.lines": "takes no parameters",
     "reversibility.explain.Explanation.to_dict": "takes no parameters",
     "reversibility.explain.Alternative": "the record explain() builds for each definition tried",
@@ -843,6 +844,7 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
         ("a key that raises", lambda: _shield(key=lambda o: 1 / 0).reset(seed=0), VALUE),
         ("a state_of that raises", lambda: _shield(state_of=lambda e: e.x).reset(seed=0), VALUE),
         ("a key giving a list", lambda: _shield(key=lambda o: [o]).reset(seed=0), TYPE),
+        ("avoid_forced a number", lambda: _shield(avoid_forced=1), TYPE),
     ],
     "reversibility.shield.ExactShield.mask": [
         ("unhashable state", lambda: _shield().mask({}), TYPE),
@@ -860,6 +862,12 @@ CASES: dict[str, list[tuple[str, Callable[[], Any], str]]] = {
         ("reverse_pairs for returns", lambda: _return_shield(reverse_pairs={0: 2}), VALUE),
         ("threshold a string", lambda: _return_shield(threshold="0.9"), TYPE),
         ("seed a bool", lambda: _return_shield(seed=True), TYPE),
+        ("avoid_forced None", lambda: _return_shield(avoid_forced=None), TYPE),
+        (
+            "avoid_forced for the paper's",
+            lambda: _return_shield(learner=_learner(), avoid_forced=True),
+            VALUE,
+        ),
     ],
     "reversibility.shield.LearnedShield.mask": [
         ("unhashable state", lambda: _return_shield().mask([1]), TYPE),
