@@ -1500,7 +1500,10 @@ class LearnedShield(ReversibilityShield):
         moves: dict[Hashable, dict[int, frozenset[Hashable]]] = {}
         entering: dict[Hashable, list[Hashable]] = {}
         for (s, a), seen in outcomes.items():
-            moves.setdefault(s, {})[self._index[a]] = seen
+            i = self._index.get(a)
+            if i is None:  # a label the learner saw that is not one of this shield's actions
+                continue
+            moves.setdefault(s, {})[i] = seen
             for t in seen:
                 entering.setdefault(t, []).append(s)
 

@@ -775,6 +775,17 @@ def test_learned_avoid_forced_masks_a_move_seen_to_lead_to_a_dead_state() -> Non
     assert kept.mask(0)[0].tolist() == plain.mask(0)[0].tolist() == [1, 1, 1, 1]
 
 
+def test_learned_avoid_forced_ignores_labels_that_are_not_the_shields() -> None:
+    from reversibility.shield import ReturnLearner
+
+    learner = ReturnLearner()
+    learner.observe(0, "jump", 5, terminated=True)  # a label of another action set
+    learner.observe(0, 1, 4)
+    env = gym.make("FrozenLake-v1", map_name="4x4", is_slippery=True)
+    kept = ReversibilityShield(env, learner=learner, learn=False, avoid_forced=True)
+    assert kept.mask(0)[0].tolist() == [1, 1, 1, 1]
+
+
 def test_learned_avoid_forced_falls_less_on_the_slippery_lake() -> None:
     from reversibility.shield import ReturnLearner
 
