@@ -50,6 +50,7 @@ import networkx as nx
 import numpy as np
 
 import lts
+from lts._files import Appender, save_figure, write_file
 from lts.metrics import manhattan
 from reversibility.empirical import ReversibilityLearner
 from reversibility.shield import DEFAULT_THRESHOLD, ReturnLearner, ReversibilityShield
@@ -676,7 +677,7 @@ def figures(rows: list[dict[str, Any]], results: list[dict[str, Any]], out: str)
         ax.set_ylabel("irreversible events (cumulative, mean)")
         ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "events.png"), dpi=110)
+    save_figure(fig, os.path.join(out, "events.png"), dpi=110)
     plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(1.9 * len(names) + 2, 3.2))
@@ -693,7 +694,7 @@ def figures(rows: list[dict[str, Any]], results: list[dict[str, Any]], out: str)
     ax.set_ylim(0, 1.05)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "success.png"), dpi=110)
+    save_figure(fig, os.path.join(out, "success.png"), dpi=110)
     plt.close(fig)
 
 
@@ -774,11 +775,10 @@ def ppo_table(args: argparse.Namespace) -> None:
     start = time.perf_counter()
     path = os.path.join(args.out, "ppo_runs.jsonl")
     rows = []
-    with ProcessPoolExecutor(max_workers=args.workers) as pool, open(path, "a") as log:
+    with ProcessPoolExecutor(max_workers=args.workers) as pool, Appender(path) as log:
         for row in pool.map(_run_ppo, jobs):
             rows.append(row)
-            log.write(json.dumps(row) + "\n")
-            log.flush()
+            log.append((json.dumps(row) + "\n").encode())
     write_results(args, rows, time.perf_counter() - start)
 
 
@@ -825,6 +825,19 @@ def ppo_markdown(results: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def write_json(
+    path: str, results: list[dict[str, Any]], elapsed: float, load: tuple[float, ...]
+) -> None:
+    """``shield.json``, written whole (a kill or a full disk leaves the old one as it was)."""
+    record = {
+        "results": results,
+        "seconds": round(elapsed, 1),
+        "load": [round(x, 2) for x in load],
+        "command": " ".join(["python", *sys.argv]),
+    }
+    write_file(path, json.dumps(record, indent=1))
+
+
 def write_results(args: argparse.Namespace, rows: list[dict[str, Any]], elapsed: float) -> None:
     results = summarize_ppo(rows)
     load = os.getloadavg()
@@ -833,20 +846,9 @@ def write_results(args: argparse.Namespace, rows: list[dict[str, Any]], elapsed:
     if os.path.exists(path):
         with open(path) as f:
             previous = [r for r in json.load(f)["results"] if r.get("agent") == "q-learning"]
-    with open(path, "w") as f:
-        json.dump(
-            {
-                "results": previous + results,
-                "seconds": round(elapsed, 1),
-                "load": [round(x, 2) for x in load],
-                "command": " ".join(["python", *sys.argv]),
-            },
-            f,
-            indent=1,
-        )
+    write_json(path, previous + results, elapsed, load)
     table = ppo_markdown(results)
-    with open(os.path.join(args.out, "shield-ppo.md"), "w") as f:
-        f.write(table + "\n")
+    write_file(os.path.join(args.out, "shield-ppo.md"), table + "\n")
     print(table)
     print(f"{elapsed:.1f} s, load {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
 
@@ -914,20 +916,9 @@ def toy_text(args: argparse.Namespace) -> None:
     results = summarize(rows, tasks)
     elapsed = time.perf_counter() - start
     load = os.getloadavg()
-    with open(os.path.join(args.out, "shield.json"), "w") as f:
-        json.dump(
-            {
-                "results": results,
-                "seconds": round(elapsed, 1),
-                "load": [round(x, 2) for x in load],
-                "command": " ".join(["python", *sys.argv]),
-            },
-            f,
-            indent=1,
-        )
+    write_json(os.path.join(args.out, "shield.json"), results, elapsed, load)
     table = markdown(results)
-    with open(os.path.join(args.out, "shield.md"), "w") as f:
-        f.write(table + "\n")
+    write_file(os.path.join(args.out, "shield.md"), table + "\n")
     figures(rows, results, args.out)
     print(table)
     print(f"{elapsed:.1f} s, load {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
@@ -943,8 +934,7 @@ def robot_table(args: argparse.Namespace) -> None:
             for seed in range(1, args.robot_seeds + 1)
         ]
         walks = [f.result() for f in futures]
-    with open(os.path.join(args.out, "robot.json"), "w") as f:
-        json.dump({"walks": walks}, f, indent=1)
+    write_file(os.path.join(args.out, "robot.json"), json.dumps({"walks": walks}, indent=1))
     lines = [
         "| arena | actions | censored (experiment) | censored (shield) "
         "| uncensored (experiment) | uncensored (wrapper) |",
@@ -961,8 +951,7 @@ def robot_table(args: argparse.Namespace) -> None:
             lines.append(
                 f"| {arena} | {actions.upper()} | " + " | ".join(f"{c:.2f}" for c in cells) + " |"
             )
-    with open(os.path.join(args.out, "robot.md"), "w") as f:
-        f.write("\n".join(lines) + "\n")
+    write_file(os.path.join(args.out, "robot.md"), "\n".join(lines) + "\n")
     print("\n".join(lines))
 
 
