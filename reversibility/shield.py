@@ -283,6 +283,31 @@ def _keywords(cls: type) -> set[str]:
     return set(inspect.signature(cls.__init__).parameters) - {"self"}  # type: ignore[misc]
 
 
+def _dead_states(
+    moves: Mapping[Hashable, Mapping[int, frozenset[Hashable]]],
+    dead: set[Hashable],
+    doomed: Callable[[Hashable], bool],
+) -> set[Hashable]:
+    """``dead`` grown backwards along ``moves`` (``{s: {i: outcomes}}``) by ``doomed(s)``.
+
+    A state with a move into a state just found dead is asked again whether
+    it is doomed (``doomed`` reads ``dead`` as it grows); ``O(m)`` look-ups
+    and one ``doomed`` call per such move. ``dead`` is grown in place and returned.
+    """
+    entering: dict[Hashable, list[Hashable]] = {}
+    for s, by in moves.items():
+        for seen in by.values():
+            for t in seen:
+                entering.setdefault(t, []).append(s)
+    left = list(dead)
+    while left:
+        for s in entering.pop(left.pop(), ()):
+            if s not in dead and doomed(s):
+                dead.add(s)
+                left.append(s)
+    return dead
+
+
 class ReversibilityShield(gymnasium.Wrapper, RecordConstructorArgs):
     """Mask the actions of a Discrete environment that are not known to be reversible.
 
@@ -845,36 +870,30 @@ the world (...)
         The largest set of states whose allowed actions can all keep to it (a
         goal counts as kept): an action is dropped when some outcome lies
         outside, a state when no action is left, until nothing changes
-        (``O(n + m)``). A state outside keeps its own mask.
+        (:func:`_dead_states`: a state is looked at again when one of its
+        outcomes is found dead, so ``O(n + m)`` for a bounded number of
+        transitions per state). A state outside keeps its own mask.
         """
-        goals = self.goals
-        rows = {s: row.copy() for s, row in table.items()}
-        live = {s for s, row in rows.items() if row.any() and world.out_degree(s)}
-        entering: dict[Hashable, list[tuple[Hashable, int]]] = {}
-        left: list[Hashable] = []
+        live = {s for s, row in table.items() if row.any() and world.out_degree(s)}
+        moves: dict[Hashable, dict[int, frozenset[Hashable]]] = {}
         for s in live:
+            outcomes: dict[int, set[Hashable]] = {}
             for t, keys in world.succ[s].items():
                 for a in keys:
-                    i = self._index[a]
-                    if not rows[s][i] or t in goals:
-                        continue
-                    if t in live:
-                        entering.setdefault(t, []).append((s, i))
-                    else:
-                        rows[s][i] = 0
-            if not rows[s].any():
-                left.append(s)
-        while left:
-            t = left.pop()
-            if t not in live:
-                continue
-            live.discard(t)
-            for s, i in entering.pop(t, ()):
-                if s in live and rows[s][i]:
-                    rows[s][i] = 0
-                    if not rows[s].any():
-                        left.append(s)
-        return {s: rows[s] if s in live else row for s, row in table.items()}
+                    if table[s][self._index[a]]:
+                        outcomes.setdefault(self._index[a], set()).add(t)
+            moves[s] = {i: frozenset(ts - self.goals) for i, ts in outcomes.items()}
+        dead = set(table) - live
+        _dead_states(moves, dead, lambda s: all(seen & dead for seen in moves[s].values()))
+        n = len(self.labels)
+        return {
+            s: row
+            if s in dead
+            else np.array(
+                [i in moves[s] and not moves[s][i] & dead for i in range(n)], dtype=np.int8
+            )
+            for s, row in table.items()
+        }
 
     def _verdict(self, state: Hashable, i: int) -> bool | None:
         row = self._table.get(state)
@@ -1498,14 +1517,11 @@ class LearnedShield(ReversibilityShield):
         dead = set(ended)
         n = len(self.labels)
         moves: dict[Hashable, dict[int, frozenset[Hashable]]] = {}
-        entering: dict[Hashable, list[Hashable]] = {}
         for (s, a), seen in outcomes.items():
             i = self._index.get(a)
             if i is None:  # a label the learner saw that is not one of this shield's actions
                 continue
             moves.setdefault(s, {})[i] = seen
-            for t in seen:
-                entering.setdefault(t, []).append(s)
 
         def doomed(s: Hashable) -> bool:
             tried = moves[s]
@@ -1513,13 +1529,7 @@ class LearnedShield(ReversibilityShield):
                 return False
             return all(seen & dead or self._verdict(s, i) is False for i, seen in tried.items())
 
-        left = list(dead)  # backwards from the states that ended episodes
-        while left:
-            t = left.pop()
-            for s in entering.pop(t, ()):
-                if s not in dead and doomed(s):
-                    dead.add(s)
-                    left.append(s)
+        _dead_states(moves, dead, doomed)  # backwards from the states that ended episodes
         return {
             s: np.array([not (tried.get(i, frozenset()) & dead) for i in range(n)], dtype=np.int8)
             for s, tried in moves.items()
