@@ -357,6 +357,21 @@ class TestSlowWorldsStaySound:
         assert abs(rv.return_probability(G, {"goal"})["x"] - 0.5) <= 1e-9
 
 
+def factorisations(monkeypatch):
+    """The list that every factorisation certified policy iteration makes is appended to."""
+    from reversibility.probability import _certificates
+
+    made = []
+    factor = _certificates.Quotient.factor
+
+    def spy(self, rows):
+        made.append(factor(self, rows))
+        return made[-1]
+
+    monkeypatch.setattr(_certificates.Quotient, "factor", spy)
+    return made
+
+
 def slippery_grid(side, *, seed=0, hole_rate=0.15, goals=4):
     """A FrozenLake-like grid: each move goes its way or to either side, 1/3 each."""
     rng = np.random.default_rng(seed)
@@ -386,14 +401,7 @@ class TestLargeWorlds:
         from reversibility.probability import _certificates
 
         G, goal = slippery_grid(30)
-        made = []
-        factor = _certificates.Quotient.factor
-
-        def spy(self, rows):
-            made.append(factor(self, rows))
-            return made[-1]
-
-        monkeypatch.setattr(_certificates.Quotient, "factor", spy)
+        made = factorisations(monkeypatch)
         reused = rv.return_probability(G, goal)
         assert reused.method == "policy-iteration" and reused.bound <= 1e-9
         assert len(made) > 2 and any(f.order is not None for f in made)

@@ -18,10 +18,15 @@ import numpy as np
 import pytest
 
 import reversibility as rv
-from reversibility.probability import _certificates, _solvers
+from reversibility.probability import _solvers
 from reversibility.probability._certificates import Quotient
 from reversibility.probability._sweeps import Sweeper, compiled_gauss_seidel
-from tests.reversibility.test_probability import exact_reach, random_lake, slippery_grid
+from tests.reversibility.test_probability import (
+    exact_reach,
+    factorisations,
+    random_lake,
+    slippery_grid,
+)
 
 
 def test_the_extension_is_built() -> None:
@@ -159,14 +164,7 @@ def test_seeded_policy_iteration_answers_as_the_unseeded_one(monkeypatch) -> Non
     # Treated as a large world: sweeps seed the first policy and run between rounds.
     G, goal = slippery_grid(30)
     monkeypatch.setattr(_solvers, "DIRECT_SOLVE_NODES", 10)
-    made = []
-    factor = _certificates.Quotient.factor
-
-    def spy(self, rows):
-        made.append(factor(self, rows))
-        return made[-1]
-
-    monkeypatch.setattr(_certificates.Quotient, "factor", spy)
+    made = factorisations(monkeypatch)
     seeded = rv.return_probability(G, goal, policy=True)
     assert seeded.method == "policy-iteration" and seeded.bound <= 1e-9
     seeded_rounds = len(made)
